@@ -1,0 +1,11 @@
+# core: the algorithms. No OS calls, no I/O, no heap, no exceptions, no RTTI.
+marvel_library(marvel_core
+  SOURCES
+    src/capacity.cpp
+    src/eigen.cpp
+    src/error.cpp
+    src/perf.cpp
+  PUBLIC_DEPS Eigen3::Eigen)
+target_compile_options(marvel_core PRIVATE -fno-exceptions -fno-rtti)
+# Every translation unit that sees Eigen must agree on these (see eigen.hpp).
+target_compile_definitions(marvel_core PUBLIC EIGEN_RUNTIME_NO_MALLOC EIGEN_MPL2_ONLY)

@@ -1,0 +1,1 @@
+# tools: host programs (render, stereo, eval, calibrate, console). None yet beyond set-up scripts.

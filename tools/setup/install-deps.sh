@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs the Debian packages MARVEL needs to build and test; idempotent, runs apt-get at most once.
+set -euo pipefail
+
+packages=(
+  cmake g++ make pkg-config ninja-build clang-format clang-tidy binutils
+  libeigen3-dev catch2 libboost-dev libtomlplusplus-dev libcli11-dev libpng-dev
+  libgpiod-dev linux-libc-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ "${#missing[@]}" -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "setup: installing ${missing[*]}"
+if [ "$(id -u)" -ne 0 ]; then
+  echo "setup: need root to install packages (run as root or install: ${missing[*]})" >&2
+  exit 1
+fi
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}"
+echo "setup: done"
