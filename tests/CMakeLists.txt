@@ -29,6 +29,7 @@ function(marvel_test name)
 endfunction()
 
 add_subdirectory(support)
+add_subdirectory(fakes)
 add_subdirectory(core)
 add_subdirectory(hal)
 add_subdirectory(drivers)

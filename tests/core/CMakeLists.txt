@@ -1,1 +1,4 @@
-# tests/core
+# Core tests.
+marvel_test(test_core
+  SOURCES test_bounded.cpp test_image.cpp test_perf.cpp
+  DEPS marvel_core)

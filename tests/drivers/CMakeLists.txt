@@ -1,1 +1,4 @@
-# tests/drivers
+# Driver tests: POSIX drivers against the HAL conformance suites.
+marvel_test(test_drivers
+  SOURCES test_posix_drivers.cpp
+  DEPS marvel_drivers marvel_hal_conformance)

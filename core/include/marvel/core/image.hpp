@@ -88,8 +88,9 @@ using ConstImageF32 = ImageView<const float>;
 /// Makes a checked view of `width` x `height` pixels over `pixels`, rows `stride` elements apart
 /// (stride 0 means tightly packed). Errors: invalid_argument for negative sizes or stride < width,
 /// capacity_exceeded when the buffer is too small for the image.
-template <class T>
-[[nodiscard]] constexpr Result<ImageView<T>> make_view(std::span<T> pixels, int width, int height,
+template <class T, std::size_t Extent>
+[[nodiscard]] constexpr Result<ImageView<T>> make_view(std::span<T, Extent> pixels, int width,
+                                                       int height,
                                                        std::ptrdiff_t stride = 0) noexcept {
   if (width < 0 || height < 0) return std::unexpected(Error::invalid_argument);
   if (stride == 0) stride = width;

@@ -1,0 +1,60 @@
+// HAL conformance suite for hal::ConsoleLink, run against every console link implementation.
+#pragma once
+
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cstddef>
+#include <string>
+
+#include "marvel/hal/console_link.hpp"
+
+namespace marvel::conformance {
+
+/// `make` returns a connected pair {a, b} (struct with members `a` and `b`, smart pointers to
+/// hal::ConsoleLink, and a `close_a()` that closes end a).
+template <class Factory>
+void console_link_suite(Factory make) {
+  SECTION("console: bytes written on one end arrive in order on the other") {
+    auto pair = make();
+    const std::string text = "status\r\nmove 45\r\n";
+    std::size_t sent = 0;
+    while (sent < text.size()) {
+      const auto n = pair.a->write(std::as_bytes(std::span(text).subspan(sent)));
+      REQUIRE(n.has_value());
+      sent += *n;
+    }
+    REQUIRE(pair.b->wait_readable(100'000'000).value());
+    std::string received;
+    std::array<std::byte, 8> buf{};
+    for (int i = 0; i < 100 && received.size() < text.size(); ++i) {
+      const auto n = pair.b->read(buf);
+      REQUIRE(n.has_value());
+      for (std::size_t k = 0; k < *n; ++k) received += static_cast<char>(buf[k]);
+    }
+    REQUIRE(received == text);
+  }
+  SECTION("console: reading with nothing available returns 0 at once") {
+    auto pair = make();
+    std::array<std::byte, 8> buf{};
+    const auto n = pair.b->read(buf);
+    REQUIRE(n.has_value());
+    REQUIRE(*n == 0);
+    REQUIRE_FALSE(pair.b->wait_readable(1'000'000).value());
+  }
+  SECTION("console: after the peer closes, pending bytes drain then read reports closed") {
+    auto pair = make();
+    const std::string text = "bye";
+    REQUIRE(pair.a->write(std::as_bytes(std::span(text))).value() == text.size());
+    pair.close_a();
+    std::array<std::byte, 8> buf{};
+    const auto first = pair.b->read(buf);
+    REQUIRE(first.has_value());
+    REQUIRE(*first == text.size());
+    const auto second = pair.b->read(buf);
+    REQUIRE_FALSE(second.has_value());
+    REQUIRE(second.error() == hal::Error::closed);
+  }
+}
+
+}  // namespace marvel::conformance
