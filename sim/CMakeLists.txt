@@ -1,6 +1,8 @@
 # sim: the simulated world. imageio (PGM/PNG) is shared with tools and tests; marvel_sim holds
 # the simulated HAL devices.
 add_subdirectory(imageio)
+add_subdirectory(world)
+add_subdirectory(sequence)
 
 marvel_library(marvel_sim
   SOURCES

@@ -24,7 +24,8 @@ hal::Result<std::size_t> MemoryConsoleLink::write(std::span<const std::byte> dat
   if (out_->closed) return std::unexpected(hal::Error::closed);
   const std::size_t room = out_->capacity - out_->bytes.size();
   const std::size_t n = std::min(room, data.size());
-  out_->bytes.insert(out_->bytes.end(), data.begin(), data.begin() + static_cast<std::ptrdiff_t>(n));
+  out_->bytes.insert(out_->bytes.end(), data.begin(),
+                     data.begin() + static_cast<std::ptrdiff_t>(n));
   return n;
 }
 

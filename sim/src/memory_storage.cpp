@@ -32,7 +32,8 @@ hal::Result<std::size_t> MemoryStorage::size(std::string_view name) const {
   return it->second.size();
 }
 
-hal::Result<std::size_t> MemoryStorage::read(std::string_view name, std::span<std::byte> out) const {
+hal::Result<std::size_t> MemoryStorage::read(std::string_view name,
+                                             std::span<std::byte> out) const {
   if (!hal::is_valid_blob_name(name)) return std::unexpected(hal::Error::invalid_argument);
   const auto it = blobs_.find(name);
   if (it == blobs_.end()) return std::unexpected(hal::Error::not_found);

@@ -21,7 +21,7 @@ TEST_CASE("perf counters keep min, mean, max and budget overruns per stage") {
   REQUIRE(e.max_ns == 300);
   REQUIRE(e.mean_ns() == 150);
   REQUIRE(e.last_ns == 300);
-  REQUIRE(e.overruns == 2);  // 150 and 300; 100 is within budget
+  REQUIRE(e.overruns == 2);                               // 150 and 300; 100 is within budget
   REQUIRE(perf.stats(Stage::recognition).overruns == 0);  // no budget set
   REQUIRE(perf.total_overruns() == 2);
   perf.reset_samples();

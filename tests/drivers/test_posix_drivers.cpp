@@ -22,9 +22,9 @@ namespace fs = std::filesystem;
 namespace {
 fs::path fresh_dir(const char* tag) {
   std::random_device rd;
-  fs::path dir = fs::temp_directory_path() /
-                 (std::string("marvel-") + tag + "-" + std::to_string(::getpid()) + "-" +
-                  std::to_string(rd()));
+  fs::path dir =
+      fs::temp_directory_path() / (std::string("marvel-") + tag + "-" + std::to_string(::getpid()) +
+                                   "-" + std::to_string(rd()));
   fs::remove_all(dir);
   return dir;
 }
@@ -77,15 +77,18 @@ struct SocketPair {
   int fds[2]{-1, -1};
   SocketPair() {
     REQUIRE(::socketpair(AF_UNIX, SOCK_STREAM, 0, fds) == 0);
-    a = std::make_unique<drivers::FdConsoleLink>(drivers::FdConsoleLink::wrap(fds[0], fds[0]).value());
-    b = std::make_unique<drivers::FdConsoleLink>(drivers::FdConsoleLink::wrap(fds[1], fds[1]).value());
+    a = std::make_unique<drivers::FdConsoleLink>(
+        drivers::FdConsoleLink::wrap(fds[0], fds[0]).value());
+    b = std::make_unique<drivers::FdConsoleLink>(
+        drivers::FdConsoleLink::wrap(fds[1], fds[1]).value());
   }
   SocketPair(SocketPair&& o) noexcept : a(std::move(o.a)), b(std::move(o.b)) {
     fds[0] = std::exchange(o.fds[0], -1);
     fds[1] = std::exchange(o.fds[1], -1);
   }
   ~SocketPair() {
-    for (int fd : fds) if (fd >= 0) ::close(fd);
+    for (int fd : fds)
+      if (fd >= 0) ::close(fd);
   }
   void close_a() {
     ::close(fds[0]);

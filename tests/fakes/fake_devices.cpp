@@ -64,7 +64,8 @@ hal::Result<void> FakeTurntable::home() {
 
 hal::Result<void> FakeTurntable::move_to(double angle_deg) {
   if (!std::isfinite(angle_deg)) return std::unexpected(hal::Error::invalid_argument);
-  if (!homed_ || state_ == hal::TurntableState::fault) return std::unexpected(hal::Error::not_ready);
+  if (!homed_ || state_ == hal::TurntableState::fault)
+    return std::unexpected(hal::Error::not_ready);
   if (state_ == hal::TurntableState::moving || state_ == hal::TurntableState::homing) {
     return std::unexpected(hal::Error::busy);
   }
@@ -113,7 +114,9 @@ hal::Result<void> FakeTurntable::service(std::uint64_t now_ns) {
 }
 
 hal::TurntableStatus FakeTurntable::status() const noexcept {
-  return {.state = state_, .position_deg = position_deg_, .target_deg = target_deg_,
+  return {.state = state_,
+          .position_deg = position_deg_,
+          .target_deg = target_deg_,
           .last_fault = fault_};
 }
 
@@ -130,11 +133,12 @@ hal::Result<hal::OdometrySample> FakeOdometry::read() {
   if (!any_data_) return std::unexpected(hal::Error::not_ready);
   const double dx = pose_.x_m - last_read_pose_.x_m, dy = pose_.y_m - last_read_pose_.y_m;
   const double c = std::cos(last_read_pose_.theta_rad), s = std::sin(last_read_pose_.theta_rad);
-  hal::OdometrySample sample{.pose = pose_,
-                             .increment = {.x_m = c * dx + s * dy,
-                                           .y_m = -s * dx + c * dy,
-                                           .theta_rad = pose_.theta_rad - last_read_pose_.theta_rad},
-                             .timestamp_ns = now_ns_};
+  hal::OdometrySample sample{
+      .pose = pose_,
+      .increment = {.x_m = c * dx + s * dy,
+                    .y_m = -s * dx + c * dy,
+                    .theta_rad = pose_.theta_rad - last_read_pose_.theta_rad},
+      .timestamp_ns = now_ns_};
   last_read_pose_ = pose_;
   return sample;
 }

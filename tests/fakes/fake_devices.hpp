@@ -47,7 +47,8 @@ class FakeTurntable final : public hal::Turntable {
  public:
   FakeTurntable(double speed_deg_per_s, double start_angle_deg,
                 std::uint64_t home_timeout_ns = 30'000'000'000)
-      : speed_deg_per_s_(speed_deg_per_s), position_deg_(start_angle_deg),
+      : speed_deg_per_s_(speed_deg_per_s),
+        position_deg_(start_angle_deg),
         home_timeout_ns_(home_timeout_ns) {}
 
   hal::Result<void> home() override;

@@ -57,8 +57,9 @@ TEST_CASE("MemoryConsoleLink conforms to hal::ConsoleLink") {
 
 TEST_CASE("FakeStereoCamera conforms to hal::StereoCamera") {
   sim::SimClock clock;
-  conformance::stereo_camera_suite(
-      [&] { return std::make_unique<fakes::FakeStereoCamera>(clock, core::ImageSize{64, 48}); });
+  conformance::stereo_camera_suite([&] {
+    return std::make_unique<fakes::FakeStereoCamera>(clock, core::ImageSize{64, 48});
+  });
 }
 
 namespace {

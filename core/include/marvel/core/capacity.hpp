@@ -16,17 +16,17 @@ namespace marvel::core {
 /// sizes. Nothing in the core grows past them: overflow is counted (bounded.hpp).
 struct CapacityProfile {
   std::string_view name;
-  int max_image_width;              ///< Processing image width, pixels.
-  int max_image_height;             ///< Processing image height, pixels.
-  std::uint32_t edge_scales;        ///< Laplacian-of-Gaussian widths, coarse to fine (thesis 3.3).
-  std::uint32_t max_edge_points;    ///< Zero-crossing points per image per scale.
-  std::uint32_t max_contours;       ///< Linked contours per image per scale.
-  std::uint32_t max_matches;        ///< Matched edge points per stereo pair.
-  std::uint32_t max_views;          ///< Stereo pairs per 360-degree data set (8 or 18 in the thesis).
-  std::uint32_t max_vertical_edges; ///< 3-D vertical edges per data set.
-  std::uint32_t max_data_points;    ///< Floor-grid points of one data set (Ch. 4).
-  std::uint32_t max_model_points;   ///< Grid points of one room model (Ch. 5, 7).
-  std::uint32_t max_models;         ///< Models in the database (Ch. 6).
+  int max_image_width;            ///< Processing image width, pixels.
+  int max_image_height;           ///< Processing image height, pixels.
+  std::uint32_t edge_scales;      ///< Laplacian-of-Gaussian widths, coarse to fine (thesis 3.3).
+  std::uint32_t max_edge_points;  ///< Zero-crossing points per image per scale.
+  std::uint32_t max_contours;     ///< Linked contours per image per scale.
+  std::uint32_t max_matches;      ///< Matched edge points per stereo pair.
+  std::uint32_t max_views;        ///< Stereo pairs per 360-degree data set (8 or 18 in the thesis).
+  std::uint32_t max_vertical_edges;  ///< 3-D vertical edges per data set.
+  std::uint32_t max_data_points;     ///< Floor-grid points of one data set (Ch. 4).
+  std::uint32_t max_model_points;    ///< Grid points of one room model (Ch. 5, 7).
+  std::uint32_t max_models;          ///< Models in the database (Ch. 6).
 };
 
 namespace profiles {

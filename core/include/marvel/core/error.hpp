@@ -13,7 +13,8 @@ namespace marvel::core {
 enum class Error : std::uint8_t {
   invalid_argument,   ///< A parameter is outside its documented range (e.g. negative sigma).
   size_mismatch,      ///< Two inputs that must agree in size do not (left/right images).
-  capacity_exceeded,  ///< An input is larger than the compiled capacity (image too big for the profile).
+  capacity_exceeded,  ///< An input is larger than the compiled capacity (image too big for the
+                      ///< profile).
   empty_input,        ///< An input that must hold data is empty.
   not_found,          ///< A looked-up item (profile, model, stage) does not exist.
   numeric_failure,    ///< A computation produced a non-finite value or a singular system.

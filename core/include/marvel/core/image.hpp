@@ -1,4 +1,5 @@
-// Image views over caller-owned pixel buffers (8-bit, 16-bit signed, float) and fixed image storage.
+// Image views over caller-owned pixel buffers (8-bit, 16-bit signed, float) and fixed image
+// storage.
 #pragma once
 
 #include <array>
@@ -36,9 +37,9 @@ class ImageView {
       : data_(data), width_(width), height_(height), stride_(stride) {}
 
   /// Read-only view of a writable one.
-  constexpr operator ImageView<const value_type>() const noexcept  // NOLINT(google-explicit-constructor)
-    requires(!std::is_const_v<T>)
-  {
+  constexpr operator ImageView<const value_type>()
+      const noexcept  // NOLINT(google-explicit-constructor)
+      requires(!std::is_const_v<T>) {
     return {data_, width_, height_, stride_};
   }
 

@@ -26,8 +26,8 @@ inline constexpr std::size_t kStageCount = 9;
 
 /// Stable stage names, as used for board budget keys and reports.
 inline constexpr std::array<std::string_view, kStageCount> kStageNames{
-    "acquire",       "edges",       "matching",     "vertical_edges", "view_assembly",
-    "floor_grid",    "recognition", "model_update", "persistence",
+    "acquire",    "edges",       "matching",     "vertical_edges", "view_assembly",
+    "floor_grid", "recognition", "model_update", "persistence",
 };
 
 [[nodiscard]] constexpr std::string_view to_string(Stage stage) noexcept {
@@ -41,7 +41,7 @@ inline constexpr std::array<std::string_view, kStageCount> kStageNames{
 struct StageStats {
   std::uint64_t samples = 0;
   std::uint64_t total_ns = 0;
-  std::uint64_t min_ns = 0;   ///< Meaningful when samples > 0.
+  std::uint64_t min_ns = 0;  ///< Meaningful when samples > 0.
   std::uint64_t max_ns = 0;
   std::uint64_t budget_ns = 0;  ///< 0 = no budget.
   std::uint64_t overruns = 0;   ///< Samples longer than budget_ns.
@@ -90,7 +90,9 @@ class PerfCounters {
   }
 
  private:
-  static constexpr std::size_t index(Stage stage) noexcept { return static_cast<std::size_t>(stage); }
+  static constexpr std::size_t index(Stage stage) noexcept {
+    return static_cast<std::size_t>(stage);
+  }
   std::array<StageStats, kStageCount> stats_{};
 };
 

@@ -16,8 +16,8 @@ struct Pose2 {
 
 /// One odometry reading.
 struct OdometrySample {
-  Pose2 pose;           ///< Pose in the odometry frame (origin where reset() was called).
-  Pose2 increment;      ///< Motion since the previous read(), in the previous pose's frame.
+  Pose2 pose;       ///< Pose in the odometry frame (origin where reset() was called).
+  Pose2 increment;  ///< Motion since the previous read(), in the previous pose's frame.
   std::uint64_t timestamp_ns = 0;  ///< Monotonic time the estimate refers to.
 };
 

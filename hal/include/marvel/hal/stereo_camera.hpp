@@ -12,8 +12,8 @@ namespace marvel::hal {
 struct StereoFrameInfo {
   std::uint64_t left_timestamp_ns = 0;   ///< Monotonic capture time of the left image.
   std::uint64_t right_timestamp_ns = 0;  ///< Monotonic capture time of the right image.
-  std::uint32_t sequence = 0;            ///< Pair number, +1 per delivered pair, from 0 after start().
-  std::uint32_t dropped_before = 0;      ///< Pairs lost between the previous pair and this one.
+  std::uint32_t sequence = 0;        ///< Pair number, +1 per delivered pair, from 0 after start().
+  std::uint32_t dropped_before = 0;  ///< Pairs lost between the previous pair and this one.
 };
 
 /// Counters a camera keeps since start() (transient faults are counted, not fatal).

@@ -17,8 +17,9 @@ enum class TurntableState : std::uint8_t {
 
 struct TurntableStatus {
   TurntableState state = TurntableState::unhomed;
-  double position_deg = 0.0;  ///< Current angle, degrees, counter-clockwise seen from above, [0, 360).
-  double target_deg = 0.0;    ///< Target of the running or last move.
+  double position_deg =
+      0.0;  ///< Current angle, degrees, counter-clockwise seen from above, [0, 360).
+  double target_deg = 0.0;          ///< Target of the running or last move.
   Error last_fault = Error::fault;  ///< Meaningful when state == fault.
 };
 

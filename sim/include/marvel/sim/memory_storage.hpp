@@ -24,7 +24,10 @@ class MemoryStorage final : public hal::Storage {
   hal::Result<std::size_t> read(std::string_view name, std::span<std::byte> out) const override;
   hal::Result<void> remove(std::string_view name) override;
 
-  void fail_next_replace(hal::Error error) { injected_ = error; has_injected_ = true; }
+  void fail_next_replace(hal::Error error) {
+    injected_ = error;
+    has_injected_ = true;
+  }
   void lose_power_during_next_replace() { tear_next_ = true; }
   [[nodiscard]] std::uint64_t replace_count() const noexcept { return replaces_; }
 
