@@ -8,7 +8,8 @@ namespace marvel::drivers {
 
 std::uint64_t MonotonicClock::now_ns() const noexcept {
   timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
+  // CLOCK_MONOTONIC cannot fail on Linux with a valid pointer; a zero time is the fallback.
+  if (clock_gettime(CLOCK_MONOTONIC, &ts) != 0) return 0;
   return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000ULL +
          static_cast<std::uint64_t>(ts.tv_nsec);
 }

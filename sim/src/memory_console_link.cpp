@@ -41,7 +41,10 @@ MemoryConsolePair make_memory_console_pair(std::size_t capacity) {
   auto ba = std::make_shared<MemoryConsoleLink::Channel>();
   ab->capacity = capacity;
   ba->capacity = capacity;
-  return {std::make_unique<MemoryConsoleLink>(ba, ab), std::make_unique<MemoryConsoleLink>(ab, ba)};
+  MemoryConsolePair pair;
+  pair.a = std::make_unique<MemoryConsoleLink>(ba, ab);
+  pair.b = std::make_unique<MemoryConsoleLink>(ab, ba);
+  return pair;
 }
 
 }  // namespace marvel::sim

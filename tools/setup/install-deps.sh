@@ -3,7 +3,7 @@
 set -euo pipefail
 
 packages=(
-  cmake g++ make pkg-config ninja-build clang-format clang-tidy binutils
+  cmake g++ make pkg-config ninja-build clang-format clang-tidy-19 binutils
   libeigen3-dev catch2 libboost-dev libtomlplusplus-dev libcli11-dev libpng-dev
   libgpiod-dev linux-libc-dev libbenchmark-dev
 )
