@@ -1,0 +1,184 @@
+// The typed, validated settings of one board: rig, acquisition, grid, capacity, budgets, devices.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <variant>
+
+#include "marvel/core/capacity.hpp"
+#include "marvel/core/image.hpp"
+#include "marvel/core/perf.hpp"
+#include "marvel/core/rig.hpp"
+
+namespace marvel::boards {
+
+inline constexpr double kMmPerInch = 25.4;
+inline constexpr double kMmPerFoot = 304.8;
+
+/// [board]: what the board is.
+struct BoardInfo {
+  std::string name;         ///< Short identifier, e.g. "host-sim".
+  std::string description;  ///< One line for humans.
+};
+
+/// [rig.capture]: the sensor image before averaging (thesis 2.3.2: 576x454 averaged 2x2).
+/// The processing image (StereoRig::image) is exactly sensor / averaging in each dimension.
+struct CaptureConfig {
+  core::ImageSize sensor;  ///< Pixels delivered by the camera.
+  int averaging = 1;       ///< Side of the square block averaged into one processing pixel.
+};
+
+/// How the 360-degree views are taken (thesis 2.3.5).
+enum class AcquisitionMode : std::uint8_t {
+  turntable,      ///< Cameras on a motor-driven turntable ("turntable").
+  robot_turning,  ///< The robot turns in place ("robot-turning").
+};
+
+/// Stable name as written in board files: "turntable" or "robot-turning".
+[[nodiscard]] std::string_view to_string(AcquisitionMode mode) noexcept;
+
+/// [acquisition]. Invariant: views * step_angle_deg == 360 (full coverage, thesis 2.3.5).
+struct AcquisitionConfig {
+  AcquisitionMode mode = AcquisitionMode::turntable;
+  int views = 0;                 ///< Stereo pairs per 360-degree data set (8 or 18 in the thesis).
+  double step_angle_deg = 0.0;   ///< Rotation between consecutive views.
+  double speed_deg_per_s = 0.0;  ///< Rotation speed of the turntable or the turning robot.
+  double angle_accuracy_deg = 0.0;  ///< Positioning accuracy of one step (thesis: < 2 deg stepper).
+};
+
+/// [grid]: the floor occupancy grid (thesis 4.3, 8.5).
+struct GridConfig {
+  double size_ft = 0.0;  ///< Side of one grid square, feet (thesis default 1; tested 0.5-3).
+  [[nodiscard]] constexpr double size_mm() const noexcept { return size_ft * kMmPerFoot; }
+};
+
+/// [budgets_ms]: time budgets of the pipeline stages, converted to nanoseconds.
+struct StageBudgets {
+  std::array<std::uint64_t, core::kStageCount> budget_ns{};  ///< Per core::Stage; 0 = no budget.
+
+  [[nodiscard]] constexpr std::uint64_t of(core::Stage stage) const noexcept {
+    return budget_ns[static_cast<std::size_t>(stage)];
+  }
+  /// Sets every stage's budget in `counters` (0 disables overrun counting for a stage).
+  constexpr void apply_to(core::PerfCounters& counters) const noexcept {
+    for (std::size_t i = 0; i < core::kStageCount; ++i) {
+      counters.set_budget(static_cast<core::Stage>(i), budget_ns[i]);
+    }
+  }
+};
+
+// ---- [devices]: one table per device; `kind` picks the alternative, each with its own keys. ----
+// Every alternative has kKind, the `kind` string that selects it. Device node paths (/dev/...)
+// are kept as written; they must be absolute.
+
+struct ReplayCamera {
+  static constexpr std::string_view kKind = "replay";  ///< Images from [devices.sequence].
+};
+struct V4l2Camera {
+  static constexpr std::string_view kKind = "v4l2";
+  std::string left;          ///< Video node of the left camera, e.g. "/dev/video0".
+  std::string right;         ///< Video node of the right camera.
+  std::string pixel_format;  ///< V4L2 FourCC to request: "GREY" or "YUYV".
+};
+using CameraConfig = std::variant<ReplayCamera, V4l2Camera>;
+
+struct ReplayTurntable {
+  static constexpr std::string_view kKind = "replay";  ///< Angles from [devices.sequence].
+};
+struct MksCanTurntable {
+  static constexpr std::string_view kKind = "mks-can";  ///< MKS SERVO closed-loop stepper on CAN.
+  std::string can_interface;                            ///< SocketCAN interface, e.g. "can0".
+  int node_id = 0;                                      ///< CAN id of the drive, 1-2047.
+};
+struct GpioStepDirTurntable {
+  static constexpr std::string_view kKind = "gpio-stepdir";  ///< Step/dir driver on GPIO lines.
+  std::string chip;       ///< GPIO chip name or label, e.g. "gpiochip0".
+  std::string step_line;  ///< Line names (libgpiod names, as `gpioinfo` shows).
+  std::string dir_line;
+  std::optional<std::string> enable_line;  ///< Absent: the driver is always enabled.
+  std::string home_line;                   ///< Home switch input.
+  int steps_per_rev = 0;  ///< Step pulses per turntable revolution (microsteps and gearing in).
+};
+using TurntableConfig = std::variant<ReplayTurntable, MksCanTurntable, GpioStepDirTurntable>;
+
+struct ReplayOdometry {
+  static constexpr std::string_view kKind = "replay";  ///< Poses from [devices.sequence].
+};
+struct OdriveCanOdometry {
+  static constexpr std::string_view kKind = "odrive-can";  ///< Two ODrive axes (CANSimple).
+  std::string can_interface;                               ///< SocketCAN interface.
+  int left_node_id = 0;                                    ///< CANSimple node ids, 0-63.
+  int right_node_id = 0;
+  double wheel_radius_mm = 0.0;  ///< Drive wheel radius.
+  double track_width_mm = 0.0;   ///< Distance between the wheel contact points.
+};
+struct NoOdometry {
+  static constexpr std::string_view kKind = "none";  ///< No odometry (turntable rigs).
+};
+using OdometryConfig = std::variant<ReplayOdometry, OdriveCanOdometry, NoOdometry>;
+
+struct FileStorageConfig {
+  static constexpr std::string_view kKind = "file";  ///< drivers::FileStorage.
+  std::filesystem::path directory;  ///< Resolved against the board directory (see BoardConfig).
+};
+using StorageConfig = std::variant<FileStorageConfig>;
+
+struct StdioConsole {
+  static constexpr std::string_view kKind = "stdio";  ///< The process's stdin/stdout.
+};
+struct SerialConsole {
+  static constexpr std::string_view kKind = "serial";
+  std::string device;  ///< Serial tty, e.g. "/dev/ttyS0".
+  int baud = 0;        ///< Line rate, bits per second.
+};
+struct CanConsole {
+  static constexpr std::string_view kKind = "can";  ///< ISO 15765-2 (ISO-TP) over SocketCAN.
+  std::string can_interface;
+  int tx_id = 0;  ///< CAN id the robot sends on, 0-2047.
+  int rx_id = 0;  ///< CAN id the robot listens on, 0-2047.
+};
+using ConsoleConfig = std::variant<StdioConsole, SerialConsole, CanConsole>;
+
+/// [devices.sequence]: a recorded image/pose sequence for the replay devices.
+struct SequenceConfig {
+  std::filesystem::path directory;  ///< Resolved against the board directory; need not exist yet.
+};
+
+struct DevicesConfig {
+  CameraConfig camera;
+  TurntableConfig turntable;
+  OdometryConfig odometry;
+  StorageConfig storage;
+  ConsoleConfig console;
+  std::optional<SequenceConfig> sequence;  ///< Present whenever any device is a replay device.
+};
+
+/// The `kind` string of the alternative a device variant holds, e.g. "v4l2".
+template <class... Kinds>
+[[nodiscard]] constexpr std::string_view kind_of(const std::variant<Kinds...>& device) noexcept {
+  return std::visit([](const auto& d) { return std::remove_cvref_t<decltype(d)>::kKind; }, device);
+}
+
+/// A loaded board. Every field is validated (see board_loader.hpp for the rules); the struct is
+/// fixed settings only, no changing state. Paths in the file that are relative are resolved
+/// against the board directory, lexically (`directory / value`, normalised), so a relative
+/// `directory` gives relative results and nothing is touched on disk.
+struct BoardConfig {
+  std::filesystem::path directory;  ///< The board directory as the caller named it.
+  std::filesystem::path file;       ///< directory / "board.toml".
+  BoardInfo board;
+  core::StereoRig rig;                   ///< [rig], lengths converted to millimetres.
+  std::optional<CaptureConfig> capture;  ///< [rig.capture], when the sensor is averaged.
+  AcquisitionConfig acquisition;
+  GridConfig grid;
+  const core::CapacityProfile* capacity = nullptr;  ///< Never null once loaded; core's table.
+  StageBudgets budgets;
+  DevicesConfig devices;
+};
+
+}  // namespace marvel::boards

@@ -1,0 +1,70 @@
+// Vocabulary of the table-driven board-file schema: value types, ranges, and the key reference.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace marvel::boards {
+
+/// TOML type a key takes.
+enum class ValueType : std::uint8_t {
+  integer,  ///< TOML integer only (a float such as 8.0 is wrong_type).
+  number,   ///< TOML integer or float; stored as double. NaN and infinities are out of range.
+  string,   ///< Non-empty UTF-8 string (its length is range-checked).
+  path,     ///< String naming a file-system path; relative paths are resolved against the
+            ///< board directory (see board_config.hpp).
+};
+
+/// Stable name of a value type, e.g. "integer".
+[[nodiscard]] std::string_view to_string(ValueType type) noexcept;
+
+enum class Bound : std::uint8_t { none, inclusive, exclusive };
+
+/// An interval on a number, or on a string's length in bytes. Unbounded sides are `none`.
+struct Range {
+  Bound lower_bound = Bound::none;
+  double lower = 0.0;
+  Bound upper_bound = Bound::none;
+  double upper = 0.0;
+
+  /// Whether `value` lies in the interval. NaN never does.
+  [[nodiscard]] constexpr bool contains(double value) const noexcept {
+    if (!(value == value)) return false;  // NaN
+    if (lower_bound == Bound::inclusive && !(value >= lower)) return false;
+    if (lower_bound == Bound::exclusive && !(value > lower)) return false;
+    if (upper_bound == Bound::inclusive && !(value <= upper)) return false;
+    if (upper_bound == Bound::exclusive && !(value < upper)) return false;
+    return true;
+  }
+
+  /// The condition in words, e.g. "must be > 0 and <= 100"; "" when unbounded.
+  [[nodiscard]] std::string describe() const;
+};
+
+/// [lo, hi].
+[[nodiscard]] constexpr Range closed(double lo, double hi) noexcept {
+  return {Bound::inclusive, lo, Bound::inclusive, hi};
+}
+/// (0, hi]: a positive quantity with an upper plausibility limit.
+[[nodiscard]] constexpr Range positive_up_to(double hi) noexcept {
+  return {Bound::exclusive, 0.0, Bound::inclusive, hi};
+}
+
+/// One entry of the key reference: everything the schema knows about a key.
+struct KeyInfo {
+  std::string key{};  ///< Dotted key; kind-specific keys read `devices.camera[v4l2].left`.
+  ValueType type = ValueType::number;
+  bool required = false;    ///< Required whenever its table (and kind) is present.
+  Range range;              ///< On the value (numbers) or the length (strings).
+  std::string choices{};    ///< Allowed values, comma-separated; empty when any value in range.
+  std::string_view unit{};  ///< Unit of the value in the file, e.g. "in"; empty when none.
+  std::string_view doc{};   ///< What the key means and its thesis source.
+};
+
+/// Every key of the board-file schema, in the order the loader checks them. Generated from the
+/// same tables the loader validates with, so it cannot drift from the loader.
+[[nodiscard]] std::vector<KeyInfo> board_schema();
+
+}  // namespace marvel::boards
