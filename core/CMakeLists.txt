@@ -1,10 +1,17 @@
 # core: the algorithms. No OS calls, no I/O, no heap, no exceptions, no RTTI.
+include(src/stereo/sources.cmake)
+include(src/features/sources.cmake)
+list(TRANSFORM MARVEL_CORE_STEREO_SOURCES PREPEND src/stereo/)
+list(TRANSFORM MARVEL_CORE_FEATURES_SOURCES PREPEND src/features/)
+
 marvel_library(marvel_core
   SOURCES
     src/capacity.cpp
     src/eigen.cpp
     src/error.cpp
     src/perf.cpp
+    ${MARVEL_CORE_STEREO_SOURCES}
+    ${MARVEL_CORE_FEATURES_SOURCES}
   PUBLIC_DEPS Eigen3::Eigen)
 target_compile_options(marvel_core PRIVATE -fno-exceptions -fno-rtti)
 # Every translation unit that sees Eigen must agree on these (see eigen.hpp).

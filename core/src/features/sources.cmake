@@ -1,0 +1,2 @@
+# Sources of the geometry/features/grid modules (thesis 2.3, Ch. 4), added to marvel_core.
+set(MARVEL_CORE_FEATURES_SOURCES)

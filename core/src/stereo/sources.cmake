@@ -1,0 +1,2 @@
+# Sources of the stereo module (thesis Ch. 3), added to marvel_core.
+set(MARVEL_CORE_STEREO_SOURCES)
