@@ -17,9 +17,9 @@ struct EdgePoint {
   float x_px = 0.0f;
   std::int16_t y_px = 0;
   EdgeSign sign = EdgeSign::positive;
-  std::uint8_t scale = 0;       ///< Filter index, 0 = coarsest.
-  float strength = 0.0f;        ///< Slope of the filter response across the crossing (>= 0).
-  std::uint32_t contour = 0;    ///< Index of the contour it was linked into.
+  std::uint8_t scale = 0;     ///< Filter index, 0 = coarsest.
+  float strength = 0.0f;      ///< Slope of the filter response across the crossing (>= 0).
+  std::uint32_t contour = 0;  ///< Index of the contour it was linked into.
 };
 
 /// A matched left-image edgel: the output of the stereo matcher, the input of 3-D geometry.
@@ -31,9 +31,9 @@ struct MatchedEdgel {
   float x_left_px = 0.0f;
   std::int16_t y_px = 0;
   float disparity_px = 0.0f;
-  std::uint32_t contour = 0;    ///< Left contour id (points of one contour are consecutive).
+  std::uint32_t contour = 0;  ///< Left contour id (points of one contour are consecutive).
   EdgeSign sign = EdgeSign::positive;
-  std::uint8_t scale = 0;       ///< Scale the final disparity comes from (the finest).
+  std::uint8_t scale = 0;  ///< Scale the final disparity comes from (the finest).
 };
 
 }  // namespace marvel::core
