@@ -1,1 +1,2 @@
-# tools: host programs (render, stereo, eval, calibrate, console). None yet beyond set-up scripts.
+# tools: host programs (render, stereo, eval, calibrate, console).
+add_subdirectory(render)

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstddef>
 #include <expected>
+#include <new>
 #include <string_view>
 #include <type_traits>
 #include <utility>
@@ -14,11 +15,31 @@
 
 namespace marvel::firmware {
 
-/// The static arena of profile P: constant-initialised (zero) storage with static duration, one
-/// object per profile for the whole process. Only the board's profile is ever used; the others
-/// cost untouched zero pages. Not thread-safe: the main loop owns it.
+/// The static arena of profile P: zero storage with static duration (BSS), one slot per compiled
+/// profile for the whole process, in which the arena is constructed in place on first use (at
+/// boot; placement new, no heap). Only the board's profile is ever constructed; the others cost
+/// untouched zero pages. (The arena holds Eigen types, which are not literal, so it cannot be
+/// constinit itself.) Not thread-safe: the main loop owns it.
 template <const core::CapacityProfile& P>
-inline constinit core::CoreArena<P> core_arena{};
+class ArenaSlot {
+ public:
+  /// The arena, constructed on the first call.
+  static core::CoreArena<P>& get() {
+    static core::CoreArena<P>* const arena =
+        ::new (static_cast<void*>(storage_)) core::CoreArena<P>();
+    return *arena;
+  }
+  /// Where the arena lives, without constructing it.
+  static const void* address() noexcept { return storage_; }
+
+ private:
+  alignas(core::CoreArena<P>) static inline std::byte storage_[sizeof(core::CoreArena<P>)];
+};
+
+template <const core::CapacityProfile& P>
+core::CoreArena<P>& core_arena() {
+  return ArenaSlot<P>::get();
+}
 
 /// Calls `f(core_arena<P>)` for the compiled profile P named `name` and returns f's result; or
 /// core::Error::not_found when no profile in core::kCapacityProfiles has that name. `f` must
@@ -32,10 +53,10 @@ auto with_core_arena(std::string_view name, F&& f) {
   constexpr const core::CapacityProfile& kProfile = *core::kCapacityProfiles[I];
   if (kProfile.name == name) {
     if constexpr (std::is_void_v<Result>) {
-      f(core_arena<kProfile>);
+      f(core_arena<kProfile>());
       return Out{};
     } else {
-      return Out{f(core_arena<kProfile>)};
+      return Out{f(core_arena<kProfile>())};
     }
   }
   if constexpr (I + 1 < core::kCapacityProfiles.size()) {

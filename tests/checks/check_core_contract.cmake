@@ -85,7 +85,8 @@ set(allowed
   __cxa_guard_release __cxa_guard_abort __cxa_atexit __dso_handle _GLOBAL_OFFSET_TABLE_
   sqrt sqrtf sin sinf cos cosf tan atan atan2 atan2f asin acos exp expf log logf log2 pow powf
   hypot hypotf fabs floor floorf ceil ceilf round roundf lround fmod fmodf remainder
-  sincos sincosf cbrt trunc nearbyint lrint)
+  sincos sincosf cbrt trunc nearbyint lrint tanf atanf asinf acosf lroundf lrintf truncf expm1
+  log10 log1p exp2 fmin fmax fminf fmaxf copysign copysignf nearbyintf)
 string(REGEX MATCHALL "[^\n]+" undefined_lines "${undefined}")
 set(bad "")
 foreach(line IN LISTS undefined_lines)

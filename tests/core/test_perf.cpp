@@ -45,9 +45,9 @@ TEST_CASE("capacity profiles are found by name and their arenas have the profile
   REQUIRE(find_capacity_profile("thesis-288x227").value() == &profiles::thesis_288x227);
   REQUIRE(find_capacity_profile("vga-640x480").value() == &profiles::vga_640x480);
   REQUIRE(find_capacity_profile("nope").error() == Error::not_found);
-  // Two u8 and three float planes of the maximum image size.
+  // At least the captured pair and the matcher's five float planes of the maximum image size.
   constexpr std::size_t px = 288u * 227u;
-  STATIC_REQUIRE(kArenaBytes<profiles::thesis_288x227> >= 2 * px + 3 * px * sizeof(float));
+  STATIC_REQUIRE(kArenaBytes<profiles::thesis_288x227> >= 2 * px + 5 * px * sizeof(float));
   STATIC_REQUIRE(kArenaBytes<profiles::vga_640x480> > kArenaBytes<profiles::thesis_288x227>);
   for (const CapacityProfile* p : kCapacityProfiles) {
     INFO(p->name);

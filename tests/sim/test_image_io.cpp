@@ -338,3 +338,149 @@ TEST_CASE("PNG: colour and alpha layouts convert by luma, alpha ignored", "[imag
     }
   }
 }
+
+namespace {
+
+/// A buffer wider than the image (stride `stride`) filled with `fill`, and the image's view.
+struct StridedBuffer {
+  StridedBuffer(int width, int height, int stride, std::uint8_t fill)
+      : pixels(static_cast<std::size_t>(stride) * static_cast<std::size_t>(height), fill),
+        view(pixels.data(), width, height, stride) {}
+  std::vector<std::uint8_t> pixels;
+  marvel::core::ImageU8 view;
+
+  /// The image part as a packed owning image.
+  [[nodiscard]] Image8 image() const { return Image8::copy_of(marvel::core::ConstImageU8(view)); }
+};
+
+/// Decodes `bytes` with decode_image_u8_into into a strided buffer and checks it equals
+/// decode_image_u8 bit for bit and that the padding is untouched.
+void check_into_matches(const std::vector<std::uint8_t>& bytes, const std::string& name,
+                        DecodeScratch& scratch, const ReadOptions& options = {}) {
+  INFO(name);
+  const auto expected = decode_image_u8(bytes, name, options);
+  REQUIRE(expected);
+  StridedBuffer buffer(expected->width(), expected->height(), expected->width() + 5, 0xA5);
+  const auto ok = decode_image_u8_into(bytes, name, buffer.view, options, scratch);
+  if (!ok) FAIL(ok.error().describe());
+  CHECK(buffer.image() == *expected);
+  for (int y = 0; y < buffer.view.height(); ++y) {
+    for (int x = buffer.view.width(); x < buffer.view.width() + 5; ++x) {
+      REQUIRE(buffer.pixels[static_cast<std::size_t>(y * (buffer.view.width() + 5) + x)] == 0xA5);
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("decode into: generated PGMs of every kind match decode_image_u8", "[imageio]") {
+  DecodeScratch scratch;
+  for (const auto encoding : {PgmEncoding::binary, PgmEncoding::ascii}) {
+    const bool ascii = encoding == PgmEncoding::ascii;
+    const Image8 grey8 = pattern_image<std::uint8_t>(37, 23, 256, ascii ? 11 : 12);
+    const auto p8 = value(encode_pgm(grey8.view(), {.encoding = encoding}));
+    check_into_matches(p8, ascii ? "grey8_p2.pgm" : "grey8_p5.pgm", scratch);
+    // An 8-bit file round-trips into the buffer exactly.
+    Image8 out(37, 23);
+    REQUIRE(decode_image_u8_into(p8, "p8", out.view(), {}, scratch));
+    CHECK(out == grey8);
+    // Other maxvals are rescaled (or kept raw) exactly as decode_image_u8 does.
+    const Image8 grey100 = pattern_image<std::uint8_t>(17, 9, 101, 13);
+    const auto p100 = value(encode_pgm(grey100.view(), {.encoding = encoding, .maxval = 100}));
+    check_into_matches(p100, "maxval100.pgm", scratch);
+    check_into_matches(p100, "maxval100.pgm", scratch, {.samples = SampleMode::raw});
+    const Image16 grey16 = pattern_image<std::uint16_t>(15, 7, 65536, 14);
+    const auto p16 = value(encode_pgm(grey16.view(), {.encoding = encoding}));
+    check_into_matches(p16, "grey16.pgm", scratch);
+  }
+}
+
+TEST_CASE("decode into: PNG layouts match decode_image_u8, including direct 8-bit grey",
+          "[imageio]") {
+  DecodeScratch scratch;
+  const Image8 grey8 = pattern_image<std::uint8_t>(41, 17, 256, 21);
+  check_into_matches(value(encode_png(grey8.view())), "grey8.png", scratch);
+  const Image16 grey16 = pattern_image<std::uint16_t>(29, 13, 65536, 22);
+  check_into_matches(value(encode_png(grey16.view())), "grey16.png", scratch);
+  check_into_matches(value(encode_png(pattern_rgb(23, 11, 23).view())), "rgb.png", scratch);
+  for (const int depth : {1, 4, 8}) {
+    for (const bool interlaced : {false, true}) {
+      PngSpec spec{.width = 19, .height = 11, .bit_depth = depth, .interlaced = interlaced};
+      Pattern pattern(static_cast<std::uint32_t>(30 + depth));
+      for (std::uint32_t i = 0; i < spec.width * spec.height; ++i) {
+        spec.samples.push_back(static_cast<std::uint16_t>(pattern.next(1U << depth)));
+      }
+      const auto png = marvel::test::build_png(spec);
+      check_into_matches(png, "grey" + std::to_string(depth) + (interlaced ? "i" : "") + ".png",
+                         scratch);
+      check_into_matches(png, "raw.png", scratch, {.samples = SampleMode::raw});
+    }
+  }
+  PngSpec palette{.width = 13, .height = 9, .bit_depth = 8, .color_type = 3};
+  for (int i = 0; i < 50; ++i) {
+    const auto v = static_cast<std::uint8_t>(5 * i);
+    palette.palette.push_back(Rgb8{v, static_cast<std::uint8_t>(255 - v), 7});
+  }
+  Pattern pattern(40);
+  for (std::uint32_t i = 0; i < palette.width * palette.height; ++i) {
+    palette.samples.push_back(static_cast<std::uint16_t>(pattern.next(50)));
+  }
+  check_into_matches(marvel::test::build_png(palette), "palette.png", scratch);
+}
+
+TEST_CASE("decode into: a size other than the caller's is size_mismatch naming both sizes",
+          "[imageio]") {
+  const Image8 grey = pattern_image<std::uint8_t>(20, 10, 256, 50);
+  const auto png = value(encode_png(grey.view()));
+  const auto pgm = value(encode_pgm(grey.view()));
+  const auto p2 = value(encode_pgm(grey.view(), {.encoding = PgmEncoding::ascii}));
+  for (const auto* bytes : {&png, &pgm, &p2}) {
+    for (const auto size : {marvel::core::ImageSize{20, 11}, marvel::core::ImageSize{19, 10},
+                            marvel::core::ImageSize{0, 0}}) {
+      Image8 out(size.width, size.height, 7);
+      const auto result = decode_image_u8_into(*bytes, "frame.img", out.view());
+      REQUIRE_FALSE(result);
+      CHECK(result.error().code == ImageIoErrorCode::size_mismatch);
+      CHECK(result.error().path == "frame.img");
+      const std::string text = result.error().describe();
+      INFO(text);
+      CHECK(text.find("20x10") != std::string::npos);
+      CHECK(text.find(std::to_string(size.width) + "x" + std::to_string(size.height)) !=
+            std::string::npos);
+      // Nothing was written before the size was known to be wrong.
+      for (const auto v : out.pixels()) REQUIRE(v == 7);
+    }
+  }
+  // Other errors are those of decode_image_u8.
+  Image8 out(20, 10);
+  const std::vector<std::uint8_t> cut(png.begin(), png.begin() + 40);
+  const auto truncated = decode_image_u8_into(cut, "cut.png", out.view());
+  REQUIRE_FALSE(truncated);
+  CHECK(truncated.error().code == decode_image_u8(cut, "cut.png").error().code);
+}
+
+TEST_CASE("read into: a file is read into the scratch and decoded; errors name the file",
+          "[imageio]") {
+  marvel::test::TempDir dir("marvel-imageio-into");
+  REQUIRE(!dir.path().empty());
+  const Image8 grey = pattern_image<std::uint8_t>(33, 21, 256, 60);
+  REQUIRE(write_png(dir / "a.png", grey.view()));
+  REQUIRE(write_pgm(dir / "a.pgm", grey.view()));
+  DecodeScratch scratch;
+  scratch.reserve(8192, 21);
+  for (const char* name : {"a.png", "a.pgm", "a.png"}) {
+    Image8 out(33, 21);
+    const auto ok = read_image_u8_into(dir / name, out.view(), {}, scratch);
+    if (!ok) FAIL(ok.error().describe());
+    CHECK(out == grey);
+  }
+  Image8 out(33, 21);
+  const auto missing = read_image_u8_into(dir / "none.png", out.view(), {}, scratch);
+  REQUIRE_FALSE(missing);
+  CHECK(missing.error().code == ImageIoErrorCode::open_failed);
+  CHECK(missing.error().path == (dir / "none.png").string());
+  Image8 small(32, 21);
+  const auto wrong = read_image_u8_into(dir / "a.pgm", small.view(), {}, scratch);
+  REQUIRE_FALSE(wrong);
+  CHECK(wrong.error().code == ImageIoErrorCode::size_mismatch);
+}

@@ -6,9 +6,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "marvel/imageio/read.hpp"
 
@@ -185,4 +187,39 @@ TEST_CASE("Middlebury v2: left and right images convert to grey by luma", "[imag
     }
     CHECK(mismatches == 0);
   }
+}
+
+TEST_CASE("Middlebury v2: decode_image_u8_into matches decode_image_u8 bit for bit",
+          "[imageio][data]") {
+  REQUIRE(fs::is_directory(kMiddlebury));
+  DecodeScratch scratch;
+  int checked = 0;
+  for (const auto& scene : kScenes) {
+    for (const auto& file : kSceneFiles) {
+      const fs::path path = scene_file(scene, file);
+      INFO(path.string());
+      std::ifstream in(path, std::ios::binary);
+      const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in),
+                                            std::istreambuf_iterator<char>()};
+      REQUIRE(!bytes.empty());
+      for (const auto mode : {SampleMode::scaled, SampleMode::raw}) {
+        const auto expected = decode_image_u8(bytes, path.string(), {.samples = mode});
+        REQUIRE(expected);
+        // A padded buffer: the decoder must honour the stride.
+        const int stride = scene.width + 3;
+        std::vector<std::uint8_t> buffer(static_cast<std::size_t>(stride * scene.height), 0x5A);
+        const marvel::core::ImageU8 view(buffer.data(), scene.width, scene.height, stride);
+        const auto ok =
+            decode_image_u8_into(bytes, path.string(), view, {.samples = mode}, scratch);
+        if (!ok) FAIL(ok.error().describe());
+        CHECK(Image8::copy_of(marvel::core::ConstImageU8(view)) == *expected);
+        CHECK(buffer[static_cast<std::size_t>(stride - 1)] == 0x5A);
+        Image8 from_file(scene.width, scene.height);
+        REQUIRE(read_image_u8_into(path, from_file.view(), {.samples = mode}, scratch));
+        CHECK(from_file == *expected);
+      }
+      ++checked;
+    }
+  }
+  CHECK(checked == static_cast<int>(kScenes.size() * kSceneFiles.size()));
 }

@@ -68,9 +68,19 @@ IoResult<void> check_size_limits(std::uint64_t width, std::uint64_t height,
   return {};
 }
 
-IoResult<std::vector<std::uint8_t>> read_file_bytes(const std::filesystem::path& path,
-                                                    std::uint64_t max_bytes) {
+IoResult<void> check_target_size(const DecodeTarget& target, int width, int height,
+                                 std::string_view name) {
+  if (target.image.width() == width && target.image.height() == height) return {};
+  return fail(ImageIoErrorCode::size_mismatch, name,
+              "image is " + std::to_string(width) + "x" + std::to_string(height) + ", expected " +
+                  std::to_string(target.image.width()) + "x" +
+                  std::to_string(target.image.height()) + " (the size of the caller's image)");
+}
+
+IoResult<void> read_file_bytes_into(const std::filesystem::path& path, std::uint64_t max_bytes,
+                                    std::vector<std::uint8_t>& bytes) {
   const std::string name = path.string();
+  bytes.clear();
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (status.type() == std::filesystem::file_type::not_found) {
@@ -89,22 +99,40 @@ IoResult<std::vector<std::uint8_t>> read_file_bytes(const std::filesystem::path&
     return fail(ImageIoErrorCode::open_failed, name,
                 "cannot open for reading: " + errno_text(errno));
   }
-  std::vector<std::uint8_t> bytes;
+  const auto too_large = [&] {
+    return fail(ImageIoErrorCode::too_large, name,
+                "file is larger than the limit of " + std::to_string(max_bytes) + " bytes");
+  };
+  // Read the size the file has now in one go (no reallocation within the capacity), then
+  // whatever a growing file appended meanwhile.
   const auto size_hint = std::filesystem::file_size(path, ec);
-  if (!ec && size_hint <= max_bytes) bytes.reserve(static_cast<std::size_t>(size_hint));
-  std::array<std::uint8_t, 65536> chunk{};
-  for (;;) {
-    const std::size_t got = std::fread(chunk.data(), 1, chunk.size(), file.get());
-    if (got > max_bytes - bytes.size()) {
-      return fail(ImageIoErrorCode::too_large, name,
-                  "file is larger than the limit of " + std::to_string(max_bytes) + " bytes");
+  if (!ec && size_hint > max_bytes) return too_large();
+  if (!ec) bytes.resize(static_cast<std::size_t>(size_hint));
+  const std::size_t first =
+      bytes.empty() ? 0 : std::fread(bytes.data(), 1, bytes.size(), file.get());
+  if (first < bytes.size()) {
+    bytes.resize(first);
+  } else {
+    std::array<std::uint8_t, 4096> chunk{};
+    for (;;) {
+      const std::size_t got = std::fread(chunk.data(), 1, chunk.size(), file.get());
+      if (got > max_bytes - bytes.size()) return too_large();
+      bytes.insert(bytes.end(), chunk.begin(), chunk.begin() + static_cast<std::ptrdiff_t>(got));
+      if (got < chunk.size()) break;
     }
-    bytes.insert(bytes.end(), chunk.begin(), chunk.begin() + static_cast<std::ptrdiff_t>(got));
-    if (got < chunk.size()) break;
   }
   if (std::ferror(file.get()) != 0) {
     return fail(ImageIoErrorCode::open_failed, name,
                 "read error after " + std::to_string(bytes.size()) + " bytes");
+  }
+  return {};
+}
+
+IoResult<std::vector<std::uint8_t>> read_file_bytes(const std::filesystem::path& path,
+                                                    std::uint64_t max_bytes) {
+  std::vector<std::uint8_t> bytes;
+  if (auto ok = read_file_bytes_into(path, max_bytes, bytes); !ok) {
+    return std::unexpected(ok.error());
   }
   return bytes;
 }

@@ -14,6 +14,7 @@ std::string_view to_string(ImageIoErrorCode code) noexcept {
     case ImageIoErrorCode::corrupt: return "corrupt";
     case ImageIoErrorCode::invalid_argument: return "invalid_argument";
     case ImageIoErrorCode::write_failed: return "write_failed";
+    case ImageIoErrorCode::size_mismatch: return "size_mismatch";
   }
   return "unknown";
 }

@@ -115,15 +115,17 @@ IoResult<void> read_ascii_samples(TokenReader& reader, Raster& raster, std::stri
                   "expected " + std::to_string(count) + " samples, file has " + std::to_string(i));
     }
     const auto value = parse_number(token->text);
-    const std::string where =
-        " at pixel (" + std::to_string(i % width) + ", " + std::to_string(i / width) + ")";
+    // Built only for an error message: the samples themselves allocate nothing.
+    const auto where = [&] {
+      return " at pixel (" + std::to_string(i % width) + ", " + std::to_string(i / width) + ")";
+    };
     if (!value) {
       return fail(ImageIoErrorCode::corrupt, name,
-                  "non-numeric sample " + quoted(token->text) + where);
+                  "non-numeric sample " + quoted(token->text) + where());
     }
     if (*value > maxval) {
       return fail(ImageIoErrorCode::corrupt, name,
-                  "sample " + number_text(*value, *token) + where + " exceeds maxval " +
+                  "sample " + number_text(*value, *token) + where() + " exceeds maxval " +
                       std::to_string(maxval));
     }
     if (bps == 2) {
@@ -139,7 +141,8 @@ IoResult<void> read_ascii_samples(TokenReader& reader, Raster& raster, std::stri
 }  // namespace
 
 IoResult<Raster> decode_pgm(std::span<const std::uint8_t> bytes, std::string_view name,
-                            const ReadOptions& options, DecodeDepth depth) {
+                            const ReadOptions& options, DecodeDepth depth,
+                            const DecodeTarget* target) {
   TokenReader reader(bytes);
   const auto magic = reader.next();
   const bool ascii =
@@ -197,6 +200,11 @@ IoResult<Raster> decode_pgm(std::span<const std::uint8_t> bytes, std::string_vie
                 "header ends after the maxval, before the whitespace that starts the pixel data");
   }
   if (depth == DecodeDepth::header) return raster;
+  if (target != nullptr) {
+    if (auto ok = check_target_size(*target, raster.info.width, raster.info.height, name); !ok) {
+      return std::unexpected(ok.error());
+    }
+  }
 
   const std::size_t count = raster.info.width * static_cast<std::size_t>(raster.info.height);
   const std::size_t available = bytes.size() - reader.position();
@@ -217,7 +225,12 @@ IoResult<Raster> decode_pgm(std::span<const std::uint8_t> bytes, std::string_vie
                 "expected " + std::to_string(count) + " samples, but only " +
                     std::to_string(available) + " bytes follow the header");
   }
-  if (auto ok = read_ascii_samples(reader, raster, name); !ok) return std::unexpected(ok.error());
+  const bool reuse = target != nullptr && target->storage != nullptr;
+  if (reuse) raster.storage = std::move(*target->storage);  // assign() below keeps its capacity
+  if (auto ok = read_ascii_samples(reader, raster, name); !ok) {
+    if (reuse) *target->storage = std::move(raster.storage);
+    return std::unexpected(ok.error());
+  }
   return raster;
 }
 

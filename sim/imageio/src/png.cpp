@@ -225,7 +225,8 @@ std::unexpected<ImageIoError> libpng_failure(const PngContext& ctx, std::string_
 }  // namespace
 
 IoResult<Raster> decode_png(std::span<const std::uint8_t> bytes, std::string_view name,
-                            const ReadOptions& options, DecodeDepth depth) {
+                            const ReadOptions& options, DecodeDepth depth,
+                            const DecodeTarget* target) {
   if (bytes.size() < kSignatureBytes || png_sig_cmp(bytes.data(), 0, kSignatureBytes) != 0) {
     return fail(
         ImageIoErrorCode::bad_magic, name,
@@ -282,10 +283,33 @@ IoResult<Raster> decode_png(std::span<const std::uint8_t> bytes, std::string_vie
   }
   if (depth == DecodeDepth::header) return raster;
 
+  std::vector<png_bytep> own_rows;
+  std::vector<png_bytep>& rows =
+      target != nullptr && target->rows != nullptr ? *target->rows : own_rows;
+  if (target != nullptr) {
+    if (auto ok = check_target_size(*target, raster.info.width, raster.info.height, name); !ok) {
+      return std::unexpected(ok.error());
+    }
+  }
+  rows.resize(ctx.height);  // within a reused vector's capacity: no allocation
+  // 8-bit grey needs no conversion in either sample mode: libpng writes the caller's rows.
+  if (target != nullptr && !raster.indexed && ctx.channels == 1 && raster.bytes_per_sample == 1 &&
+      raster.full_scale == 255) {
+    for (png_uint_32 y = 0; y < ctx.height; ++y) {
+      rows[y] = target->image.row(static_cast<int>(y)).data();
+    }
+    if (!guarded_read_pixels(reader.png(), rows.data())) return libpng_failure(ctx, name);
+    raster.direct = true;
+    return raster;
+  }
+  const bool reuse = target != nullptr && target->storage != nullptr;
+  if (reuse) raster.storage = std::move(*target->storage);  // keeps its capacity
   raster.storage.assign(expected_row * ctx.height, 0);
-  std::vector<png_bytep> rows(ctx.height);
   for (png_uint_32 y = 0; y < ctx.height; ++y) rows[y] = raster.storage.data() + y * expected_row;
-  if (!guarded_read_pixels(reader.png(), rows.data())) return libpng_failure(ctx, name);
+  if (!guarded_read_pixels(reader.png(), rows.data())) {
+    if (reuse) *target->storage = std::move(raster.storage);
+    return libpng_failure(ctx, name);
+  }
   return raster;
 }
 

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstring>
+#include <type_traits>
 
 #include "codec.hpp"
 
@@ -36,12 +37,13 @@ Detected detect(std::span<const std::uint8_t> bytes) {
   return Detected::unknown;
 }
 
-/// The raster of a file in memory, decoded as far as `depth`.
+/// The raster of a file in memory, decoded as far as `depth` (into `target` if given).
 IoResult<detail::Raster> decode_raster(std::span<const std::uint8_t> bytes, std::string_view name,
-                                       const ReadOptions& options, detail::DecodeDepth depth) {
+                                       const ReadOptions& options, detail::DecodeDepth depth,
+                                       const detail::DecodeTarget* target = nullptr) {
   switch (detect(bytes)) {
-    case Detected::png: return detail::decode_png(bytes, name, options, depth);
-    case Detected::pgm: return detail::decode_pgm(bytes, name, options, depth);
+    case Detected::png: return detail::decode_png(bytes, name, options, depth, target);
+    case Detected::pgm: return detail::decode_pgm(bytes, name, options, depth, target);
     case Detected::truncated:
       if (bytes.empty()) return fail(ImageIoErrorCode::truncated, name, "file is empty");
       return fail(ImageIoErrorCode::truncated, name,
@@ -96,8 +98,10 @@ struct Scaler {
 };
 
 /// The one conversion from decoded samples to the caller's pixel type (see SampleMode).
+/// `out` has the raster's size (any stride).
 template <class P>
-IoResult<Image<P>> convert(const detail::Raster& raster, SampleMode mode, std::string_view name) {
+IoResult<void> convert_into(const detail::Raster& raster, SampleMode mode, std::string_view name,
+                            core::ImageView<P> out) {
   constexpr std::uint32_t kTarget = PixelKind<P>::kFullScale;
   if (mode == SampleMode::raw && !raster.indexed && raster.full_scale > kTarget) {
     return fail(ImageIoErrorCode::unsupported, name,
@@ -118,7 +122,20 @@ IoResult<Image<P>> convert(const detail::Raster& raster, SampleMode mode, std::s
     return fail(ImageIoErrorCode::corrupt, name, "decoded samples do not cover the image");
   }
 
-  Image<P> image(width, height);
+  if (out.width() != width || out.height() != height) {
+    return fail(ImageIoErrorCode::size_mismatch, name, "conversion target has the wrong size");
+  }
+  // 8-bit grey at full scale 255 converts to 8-bit grey unchanged in both modes: copy rows.
+  if constexpr (std::is_same_v<P, std::uint8_t>) {
+    if (spp == 1 && !wide && !raster.indexed && raster.full_scale == 255) {
+      const auto row_bytes = static_cast<std::size_t>(width);
+      for (int y = 0; y < height; ++y) {
+        std::memcpy(out.row(y).data(), src.data() + static_cast<std::size_t>(y) * row_bytes,
+                    row_bytes);
+      }
+      return {};
+    }
+  }
   std::size_t at = 0;
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
@@ -150,12 +167,22 @@ IoResult<Image<P>> convert(const detail::Raster& raster, SampleMode mode, std::s
         const auto channel = [&](std::uint32_t v) {
           return static_cast<std::uint8_t>(scale.grey(v));
         };
-        image(x, y) = grey ? Rgb8{channel(s[0]), channel(s[0]), channel(s[0])}
-                           : Rgb8{channel(s[0]), channel(s[1]), channel(s[2])};
+        out(x, y) = grey ? Rgb8{channel(s[0]), channel(s[0]), channel(s[0])}
+                         : Rgb8{channel(s[0]), channel(s[1]), channel(s[2])};
       } else {
-        image(x, y) = static_cast<P>(grey ? scale.grey(s[0]) : scale.luma(s[0], s[1], s[2]));
+        out(x, y) = static_cast<P>(grey ? scale.grey(s[0]) : scale.luma(s[0], s[1], s[2]));
       }
     }
+  }
+  return {};
+}
+
+/// The conversion into a new owning image.
+template <class P>
+IoResult<Image<P>> convert(const detail::Raster& raster, SampleMode mode, std::string_view name) {
+  Image<P> image(raster.info.width, raster.info.height);
+  if (auto ok = convert_into<P>(raster, mode, name, image.view()); !ok) {
+    return std::unexpected(ok.error());
   }
   return image;
 }
@@ -241,6 +268,44 @@ IoResult<Image16> read_image_u16(const std::filesystem::path& path, const ReadOp
 }
 IoResult<ImageRgb8> read_image_rgb8(const std::filesystem::path& path, const ReadOptions& options) {
   return read_as<Rgb8>(path, options);
+}
+
+IoResult<void> decode_image_u8_into(std::span<const std::uint8_t> bytes, std::string_view name,
+                                    core::ImageU8 out, const ReadOptions& options,
+                                    DecodeScratch& scratch) {
+  return guard_memory(name, [&]() -> IoResult<void> {
+    const detail::DecodeTarget target{
+        .image = out, .storage = &scratch.samples, .rows = &scratch.rows};
+    auto raster = decode_raster(bytes, name, options, detail::DecodeDepth::pixels, &target);
+    if (!raster) return std::unexpected(raster.error());
+    if (raster->direct) return {};
+    auto converted = convert_into<std::uint8_t>(*raster, options.samples, name, out);
+    // Hand the sample buffer back for the next call (it was moved into the raster, if used).
+    if (raster->storage.capacity() > scratch.samples.capacity()) {
+      scratch.samples = std::move(raster->storage);
+    }
+    return converted;
+  });
+}
+
+IoResult<void> decode_image_u8_into(std::span<const std::uint8_t> bytes, std::string_view name,
+                                    core::ImageU8 out, const ReadOptions& options) {
+  return guard_memory(name, [&]() -> IoResult<void> {
+    DecodeScratch scratch;
+    return decode_image_u8_into(bytes, name, out, options, scratch);
+  });
+}
+
+IoResult<void> read_image_u8_into(const std::filesystem::path& path, core::ImageU8 out,
+                                  const ReadOptions& options, DecodeScratch& scratch) {
+  const std::string name = path.string();
+  return guard_memory(name, [&]() -> IoResult<void> {
+    if (auto ok = detail::read_file_bytes_into(path, options.max_file_bytes, scratch.file_bytes);
+        !ok) {
+      return std::unexpected(ok.error());
+    }
+    return decode_image_u8_into(scratch.file_bytes, name, out, options, scratch);
+  });
 }
 
 }  // namespace marvel::imageio

@@ -26,6 +26,7 @@ ReplayStereoCamera::ReplayStereoCamera(std::shared_ptr<ReplaySession> session)
     }
   }
   file_bytes_.reserve(static_cast<std::size_t>(largest));
+  decode_scratch_.reserve(0, session_->sequence().header.rig.image.height);
 }
 
 core::ImageSize ReplayStereoCamera::image_size() const noexcept {
@@ -79,11 +80,9 @@ hal::Result<void> ReplayStereoCamera::load(const std::string& name, core::ImageU
     faults.corrupt_image = false;
     return std::unexpected(hal::Error::corrupt_data);
   }
-  const auto image = imageio::decode_image_u8(file_bytes_, name);
-  if (!image || image->size() != out.size()) return std::unexpected(hal::Error::corrupt_data);
-  for (int y = 0; y < out.height(); ++y) {
-    const auto src = image->view().row(y);
-    std::copy(src.begin(), src.end(), out.row(y).begin());
+  // Straight into the caller's buffer; a file of another size than the rig's is size_mismatch.
+  if (!imageio::decode_image_u8_into(file_bytes_, name, out, {}, decode_scratch_)) {
+    return std::unexpected(hal::Error::corrupt_data);
   }
   return {};
 }

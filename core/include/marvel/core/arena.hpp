@@ -4,29 +4,32 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "marvel/core/bounded.hpp"
 #include "marvel/core/capacity.hpp"
+#include "marvel/core/features/workspace.hpp"
 #include "marvel/core/image.hpp"
+#include "marvel/core/stereo/matcher.hpp"
+#include "marvel/core/stereo_types.hpp"
 
 namespace marvel::core {
 
-/// Image planes of one stereo pair at the profile's processing size.
+/// The captured stereo pair at the profile's processing size (written by the camera HAL).
 template <const CapacityProfile& P>
 struct StereoImages {
   ImageBuffer<std::uint8_t, P.max_image_width, P.max_image_height> left;
   ImageBuffer<std::uint8_t, P.max_image_width, P.max_image_height> right;
-  /// Filter responses (one scale at a time) and a scratch plane for separable convolution.
-  ImageBuffer<float, P.max_image_width, P.max_image_height> left_response;
-  ImageBuffer<float, P.max_image_width, P.max_image_height> right_response;
-  ImageBuffer<float, P.max_image_width, P.max_image_height> scratch;
 };
 
 /// All storage the core uses for profile P. The owner (firmware, a tool, a test) creates one
 /// instance with static storage duration at boot; core stages receive spans and views into it
-/// and never allocate. Later stages add their buffers here, sized by P.
+/// and never allocate.
 template <const CapacityProfile& P>
 struct CoreArena {
   static constexpr const CapacityProfile& kProfile = P;
-  StereoImages<P> stereo;
+  StereoImages<P> images;                            ///< The pair being processed.
+  stereo::StereoWorkspace<P> stereo;                 ///< Edges and matching (Ch. 3).
+  FixedVector<MatchedEdgel, P.max_matches> matches;  ///< Matcher output of one pair.
+  features::FeaturesWorkspace<P> features;           ///< Geometry, vertical edges, grid (2.3, 4).
 };
 
 /// Bytes of static storage the arena of profile P reserves.

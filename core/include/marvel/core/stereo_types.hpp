@@ -20,6 +20,7 @@ struct EdgePoint {
   std::uint8_t scale = 0;     ///< Filter index, 0 = coarsest.
   float strength = 0.0f;      ///< Slope of the filter response across the crossing (>= 0).
   std::uint32_t contour = 0;  ///< Index of the contour it was linked into.
+  std::int16_t x_pixel = 0;   ///< Column of the marked pixel (x_px rounds to it, |diff| <= 0.5).
 };
 
 /// A matched left-image edgel: the output of the stereo matcher, the input of 3-D geometry.
@@ -34,6 +35,9 @@ struct MatchedEdgel {
   std::uint32_t contour = 0;  ///< Left contour id (points of one contour are consecutive).
   EdgeSign sign = EdgeSign::positive;
   std::uint8_t scale = 0;  ///< Scale the final disparity comes from (the finest).
+  /// True when the disparity was interpolated across a horizontal contour section (thesis
+  /// 3.4.1) rather than measured; such points have sign == horizontal.
+  bool interpolated = false;
 };
 
 }  // namespace marvel::core

@@ -37,6 +37,9 @@ enum class ImageIoErrorCode : std::uint8_t {
   invalid_argument,
   /// The output file could not be created, written completely or closed.
   write_failed,
+  /// A decode_*_into() / read_*_into() call: the file's width and height differ from the caller's
+  /// image view (the message names both sizes).
+  size_mismatch,
 };
 
 /// Stable name of a code, equal to its enumerator ("truncated", "too_large", ...).

@@ -1,11 +1,14 @@
 // Reading PGM (P2, P5) and PNG images into owning images, with the format chosen by magic bytes.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <span>
 #include <string_view>
+#include <vector>
 
+#include "marvel/core/image.hpp"
 #include "marvel/imageio/error.hpp"
 #include "marvel/imageio/image.hpp"
 
@@ -103,5 +106,50 @@ struct ReadOptions {
 [[nodiscard]] IoResult<ImageRgb8> decode_image_rgb8(std::span<const std::uint8_t> bytes,
                                                     std::string_view name,
                                                     const ReadOptions& options = {});
+
+/// Reusable memory of the *_into decoders. Keep one per thread and pass it to every call: after
+/// the first calls (or after reserve()), decoding images of the same kind and size allocates
+/// nothing of its own. Its contents between calls are meaningless.
+struct DecodeScratch {
+  std::vector<std::uint8_t> file_bytes;  ///< read_image_u8_into(): the whole file.
+  std::vector<std::uint8_t> samples;     ///< Decoded samples that need a conversion.
+  std::vector<std::uint8_t*> rows;       ///< PNG row pointers (one per image row).
+
+  /// Capacity for files up to `file_bytes` bytes and images up to `height` rows; `samples`
+  /// bytes for layouts that are converted (0 if only 8-bit grey PNG and P5 files are expected).
+  void reserve(std::size_t max_file_bytes, int max_height, std::size_t max_samples = 0) {
+    file_bytes.reserve(max_file_bytes);
+    rows.reserve(max_height > 0 ? static_cast<std::size_t>(max_height) : 0);
+    samples.reserve(max_samples);
+  }
+};
+
+/// Decodes the image file in `bytes` as 8-bit grey (the values of decode_image_u8(), bit for bit)
+/// straight into the caller's image `out`, which may have any stride. The file's size must equal
+/// out's: otherwise size_mismatch naming both sizes, found after the header and before any pixel
+/// is written. Other errors as decode_image_u8(); on any error after the size check the contents
+/// of `out` are unspecified (rows may be partly written).
+///
+/// What allocates: binary PGM (P5) never (the samples are converted from `bytes`, 8-bit ones
+/// copied row by row). ASCII PGM (P2) decodes its samples into scratch.samples. An 8-bit grey
+/// PNG (any interlacing) is decoded by libpng directly into `out`, with the row pointers in
+/// scratch.rows; other PNG layouts (palette, colour, alpha, 1/2/4/16-bit) are decoded into
+/// scratch.samples and then converted. The scratch vectors grow only when an image is larger than
+/// any before. libpng itself always allocates its read and info structs, zlib state and a row
+/// buffer (a few tens of kilobytes) per PNG call; error values allocate their message. The
+/// overload without a scratch uses a temporary one (allocating the PNG row pointers).
+[[nodiscard]] IoResult<void> decode_image_u8_into(std::span<const std::uint8_t> bytes,
+                                                  std::string_view name, core::ImageU8 out,
+                                                  const ReadOptions& options,
+                                                  DecodeScratch& scratch);
+[[nodiscard]] IoResult<void> decode_image_u8_into(std::span<const std::uint8_t> bytes,
+                                                  std::string_view name, core::ImageU8 out,
+                                                  const ReadOptions& options = {});
+
+/// Reads the file at `path` into scratch.file_bytes (its capacity reused) and decodes it into
+/// `out` as decode_image_u8_into(). Errors: those of read_image_u8() and size_mismatch.
+[[nodiscard]] IoResult<void> read_image_u8_into(const std::filesystem::path& path,
+                                                core::ImageU8 out, const ReadOptions& options,
+                                                DecodeScratch& scratch);
 
 }  // namespace marvel::imageio

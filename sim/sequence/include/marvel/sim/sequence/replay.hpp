@@ -11,6 +11,7 @@
 #include "marvel/hal/odometry.hpp"
 #include "marvel/hal/stereo_camera.hpp"
 #include "marvel/hal/turntable.hpp"
+#include "marvel/imageio/read.hpp"
 #include "marvel/sim/sequence/sequence.hpp"
 #include "marvel/sim/sequence/sequence_error.hpp"
 
@@ -123,7 +124,9 @@ class ReplaySession {
 /// stopped (stop).
 class ReplayStereoCamera final : public hal::StereoCamera {
  public:
-  /// Reserves the read buffer for the largest image file of the sequence (no per-frame growth).
+  /// Reserves the read buffer for the largest image file of the sequence and the decoder's row
+  /// pointers for the rig's height (no per-frame growth; images decode straight into the
+  /// caller's buffers, see imageio::decode_image_u8_into).
   explicit ReplayStereoCamera(std::shared_ptr<ReplaySession> session);
 
   hal::Result<void> start() override;
@@ -145,6 +148,7 @@ class ReplayStereoCamera final : public hal::StereoCamera {
   std::shared_ptr<ReplaySession> session_;
   State state_ = State::stopped;
   std::vector<std::uint8_t> file_bytes_;
+  imageio::DecodeScratch decode_scratch_;
   std::uint64_t next_frame_ns_ = 0;
   std::uint32_t sequence_ = 0;
   std::uint32_t pending_dropped_ = 0;

@@ -1,0 +1,96 @@
+// Reliable data (thesis 2.3.4): long, roughly vertical 3-D edges from matched left contours.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "marvel/core/bounded.hpp"
+#include "marvel/core/eigen.hpp"
+#include "marvel/core/error.hpp"
+#include "marvel/core/features/geometry.hpp"
+#include "marvel/core/features/line_fit.hpp"
+#include "marvel/core/rig.hpp"
+#include "marvel/core/stereo_types.hpp"
+
+namespace marvel::core::features {
+
+/// One significant vertical edge: a 3-D straight line segment, robot frame, millimetres. As
+/// produced by extract_vertical_edges it is in the frame of its own view; after
+/// add_view_to_data_set (view_assembly.hpp) in the frame of the data set's first view.
+struct VerticalEdge {
+  RobotPoint bottom;    ///< End with the lower z.
+  RobotPoint top;       ///< End with the higher z.
+  RobotPoint midpoint;  ///< (bottom + top) / 2: the point projected to the floor (4.2).
+  /// Discretisation bounds of the midpoint (2.3.3), axis-aligned in the edge's current frame
+  /// (after a rotation: the axis-aligned box around the rotated bounds).
+  PointBounds uncertainty;
+  double midpoint_disparity_px = 0.0;  ///< Disparity at which the midpoint is seen (> 0).
+  double left_column_px = 0.0;         ///< Column of the midpoint in its own view's left image.
+  double length_mm = 0.0;
+  double tilt_deg = 0.0;               ///< Angle between the edge and the vertical, [0, 90].
+  std::uint32_t support = 0;           ///< Matched edgels on the fitted segment.
+  std::uint32_t contour = 0;           ///< Left contour id (MatchedEdgel::contour) it came from.
+  std::uint16_t view = 0;              ///< Index of the view it was seen in (set by assembly).
+  EdgeSign sign = EdgeSign::positive;  ///< Contrast sign: the contour's first non-horizontal one.
+};
+
+/// Parameters of the vertical-edge stage (thesis 2.3.4; values not in the thesis are marked).
+struct VerticalEdgeParams {
+  /// Edges must be within this angle of vertical (2.3.4: 25 deg).
+  double max_tilt_deg = 25.0;
+  /// Edges must be longer than this (2.3.4: 2 ft).
+  double min_length_mm = 2.0 * kMmPerFoot;
+  /// Edges whose midpoint lies below this height are reflections in the floor (2.3.4: negative
+  /// z is eliminated).
+  double floor_height_mm = 0.0;
+  /// Edges whose midpoint is at or above this height are ceiling features (2.3.4; the thesis
+  /// gives no value: 8 ft, i.e. the top foot of a 9 ft office ceiling).
+  double ceiling_height_mm = 8.0 * kMmPerFoot;
+  /// Split-and-merge tolerance, in disparity space (alpha, gamma, disparity), pixels. Straight
+  /// 3-D lines are straight there (the map is projective) and the measurement noise is about
+  /// isotropic (+-0.5 px positions, +-1 px disparity), so one pixel tolerance fits all depths.
+  /// Not in the thesis.
+  double line_tolerance_px = 1.5;
+  /// Fitted segments with fewer edgels are ignored (not in the thesis).
+  std::uint32_t min_support = 8;
+  /// Disparities at or below this are not usable (the edgel is ignored and counted).
+  double min_disparity_px = 0.05;
+  GeometryParams geometry;  ///< For the midpoint's uncertainty.
+};
+
+/// What the stage did. Every edgel, segment and edge is accounted for in one counter.
+struct VerticalEdgeStats {
+  std::uint32_t contours = 0;             ///< Runs of consecutive edgels with one contour id.
+  std::uint32_t segments = 0;             ///< Straight segments found by split-and-merge.
+  std::uint32_t edges = 0;                ///< Vertical edges offered to the output.
+  std::uint32_t edgels_invalid = 0;       ///< Non-finite position/disparity or disparity too small.
+  std::uint32_t edgels_dropped = 0;       ///< Beyond the workspace's contour capacity.
+  std::uint32_t segments_refused = 0;     ///< Splits not made: segment workspace full.
+  std::uint32_t rejected_few_edgels = 0;  ///< Segments (or contours) below min_support.
+  std::uint32_t rejected_tilt = 0;        ///< More than max_tilt_deg from vertical.
+  std::uint32_t rejected_short = 0;       ///< Not longer than min_length_mm.
+  std::uint32_t rejected_below_floor = 0;  ///< Reflections.
+  std::uint32_t rejected_ceiling = 0;      ///< Ceiling features.
+  std::uint32_t rejected_geometry = 0;     ///< Fit failed or an end point had no usable depth.
+};
+
+/// Caller-owned scratch of the stage: one contour's points and its segments. Sized by the
+/// workspace (workspace.hpp); the stage never keeps pointers into it after returning.
+struct VerticalEdgeScratch {
+  std::span<Eigen::Vector3d> contour_points;  ///< Longer contours are cut (edgels_dropped).
+  std::span<Segment> segments;                ///< Per contour.
+};
+
+/// For each run of consecutive edgels with the same contour id (in contour order, as the matcher
+/// emits them), fits straight 3-D segments by split-and-merge, and appends each segment that is
+/// within max_tilt_deg of vertical, longer than min_length_mm, not below the floor and not at the
+/// ceiling to `out` (which is not cleared; overflow is counted by `out`). Output order: contour
+/// order, then along the contour. Deterministic. Errors: invalid_argument for an unusable rig,
+/// parameters or an empty scratch.
+[[nodiscard]] Result<VerticalEdgeStats> extract_vertical_edges(std::span<const MatchedEdgel> edgels,
+                                                               const StereoRig& rig,
+                                                               const VerticalEdgeParams& params,
+                                                               VerticalEdgeScratch scratch,
+                                                               Bounded<VerticalEdge>& out) noexcept;
+
+}  // namespace marvel::core::features

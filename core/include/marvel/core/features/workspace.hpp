@@ -1,0 +1,64 @@
+// Storage of the features stages for one capacity profile (to live in the board's static arena).
+#pragma once
+
+#include <array>
+#include <cstddef>
+
+#include "marvel/core/bounded.hpp"
+#include "marvel/core/capacity.hpp"
+#include "marvel/core/eigen.hpp"
+#include "marvel/core/features/floor_grid.hpp"
+#include "marvel/core/features/line_fit.hpp"
+#include "marvel/core/features/vertical_edges.hpp"
+#include "marvel/core/features/view_assembly.hpp"
+
+namespace marvel::core::features {
+
+/// All storage the geometry / vertical-edge / view-assembly / floor-grid stages need for profile
+/// P: scratch plus the per-view and per-data-set edge lists and the data set itself. The owner
+/// (CoreArena, a tool, a test) keeps one instance with static storage duration; the stages get
+/// spans into it and never allocate.
+template <const CapacityProfile& P>
+struct FeaturesWorkspace {
+  /// Longest contour processed in one piece: twice the image perimeter (longer ones are cut and
+  /// the cut is counted).
+  static constexpr std::size_t kMaxContourPoints =
+      4 * static_cast<std::size_t>(P.max_image_width + P.max_image_height);
+  /// Straight segments per contour.
+  static constexpr std::size_t kMaxSegmentsPerContour = 128;
+  /// Significant vertical edges per left image seen by the interval matcher.
+  static constexpr std::size_t kMaxImageEdges = 256;
+  /// Candidate pairings of the interval matcher (O(candidates^2) work).
+  static constexpr std::size_t kMaxIntervalCandidates = 4096;
+  /// Floor-grid contributions: up to kMaxSpreadSamples per vertical edge of the data set.
+  static constexpr std::size_t kMaxGridCells =
+      static_cast<std::size_t>(P.max_vertical_edges) * kMaxSpreadSamples;
+
+  static_assert(kMaxImageEdges <= 0xFFFF, "interval candidates index edges with 16 bits");
+  static_assert(P.max_vertical_edges > 0 && P.max_data_points > 0 && P.max_views > 0);
+
+  std::array<Eigen::Vector3d, kMaxContourPoints> contour_points{};
+  std::array<Segment, kMaxSegmentsPerContour> segments{};
+  /// Vertical edges of the current view (its own frame) and of the previous view (for the
+  /// interval matcher's image edges).
+  FixedVector<VerticalEdge, P.max_vertical_edges> view_edges;
+  FixedVector<ImageEdge, kMaxImageEdges> previous_image_edges;
+  FixedVector<ImageEdge, kMaxImageEdges> current_image_edges;
+  std::array<SignedBearing, kMaxImageEdges> previous_bearings{};
+  std::array<SignedBearing, kMaxImageEdges> current_bearings{};
+  std::array<IntervalCandidate, kMaxIntervalCandidates> candidates{};
+  /// Vertical edges of all views of one data set, in the first view's frame.
+  FixedVector<VerticalEdge, P.max_vertical_edges> data_set_edges;
+  std::array<GridCell, kMaxGridCells> grid_cells{};
+  /// The floor data set (Ch. 4), what recognition (Ch. 5) consumes.
+  FixedVector<DataPoint, P.max_data_points> data_set;
+
+  [[nodiscard]] VerticalEdgeScratch vertical_edge_scratch() noexcept {
+    return {contour_points, segments};
+  }
+  [[nodiscard]] IntervalMatchScratch interval_match_scratch() noexcept {
+    return {previous_bearings, current_bearings, candidates};
+  }
+};
+
+}  // namespace marvel::core::features

@@ -1,0 +1,233 @@
+// The disparity-space stereo matcher of one rectified pair (thesis 3.1 modified, 3.2-3.5).
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "marvel/core/bounded.hpp"
+#include "marvel/core/capacity.hpp"
+#include "marvel/core/error.hpp"
+#include "marvel/core/image.hpp"
+#include "marvel/core/stereo/disparity_space.hpp"
+#include "marvel/core/stereo/edges.hpp"
+#include "marvel/core/stereo_types.hpp"
+
+namespace marvel::core::stereo {
+
+/// Side of the square cells (pixels) in which a channel's matches are summarised for the next
+/// finer channel (steps 6 and 8 look at the 3x3 cells around a point, about 2w of the coarse w).
+inline constexpr int kCoarseCellPx = 8;
+
+/// Free parameters of the matching stage (thesis 3.1 steps 3-8, 3.3-3.5). Disparities use the
+/// MatchedEdgel convention: d = (x_left - cx_left) - (x_right - cx_right), pixels.
+struct MatchParams {
+  /// Disparity search range (3.1 step 3: "range of alignments"), pixels, inclusive. The
+  /// plane has at most kMaxDisparities columns. The default covers the thesis rig (4 in
+  /// baseline, 8.5 mm lens, 0.0276 mm pixels, 2.3.2) from infinity to about 0.5 m.
+  float min_disparity_px = 0.0f;
+  float max_disparity_px = 64.0f;
+  /// epsilon (3.1 step 4.a): right rows y + dy - epsilon .. y + dy + epsilon are searched, to
+  /// absorb a slight vertical misalignment. Pixels, 0..8.
+  std::int32_t vertical_tolerance_px = 1;
+  /// dy: cy_right - cy_left, the difference of the calibrated image centres, pixels. Left row
+  /// y is compared with right row y + round(dy). (Simulated thesis rig: 111.585 - 112.75.)
+  float vertical_offset_px = 0.0f;
+  /// cx_right - cx_left, pixels; enters the reported disparity (simulated thesis rig:
+  /// 152.915 - 158.415 = -5.5). 0 for Middlebury.
+  float centre_offset_x_px = 0.0f;
+  /// c, h, g, line tolerance, xi, 3.5.2 epsilon (see PlaneParams). Its figural continuity
+  /// length is the lower bound of f; see figural_continuity_fraction.
+  PlaneParams plane{};
+  /// f as a fraction of the channel's filter width w (3.4.2 footnote): f = max(
+  /// plane.figural_continuity_length, ceil(figural_continuity_fraction * w)).
+  float figural_continuity_fraction = 0.75f;
+  /// Steps 6 and 8: resolve remaining ambiguities and reject matches with the next coarser
+  /// channel's matches. When false every channel stands alone and only the finest is output.
+  bool coarse_to_fine = true;
+  /// Step 8 tolerance as a fraction of the coarser channel's w: a match is inconsistent when it
+  /// lies farther than this outside the range of the coarser matches around it (and step 6
+  /// only picks a candidate this close to their mean). Not given by the thesis; 0.15 (1.2 px
+  /// for w = 8, 1.8 px for w = 12) was chosen on the synthetic and Middlebury tests.
+  float coarse_consistency_fraction = 0.15f;
+};
+
+/// Counters of one channel (filter scale).
+struct ScaleMatchStats {
+  EdgeStats left_edges;
+  EdgeStats right_edges;
+  PlaneStats plane;  ///< Summed over the left contours' planes.
+  /// Left contour points with exactly one surviving match after each stage (Figs. 3-11..3-16),
+  /// then the channel's output after steps 6 and 8.
+  std::uint32_t after_matching = 0;
+  std::uint32_t after_extension = 0;
+  std::uint32_t after_figural = 0;
+  std::uint32_t after_gradient = 0;
+  std::uint32_t after_subsumption = 0;
+  std::uint32_t after_consistency = 0;
+  std::uint32_t output = 0;
+  std::uint32_t coarse_resolved = 0;  ///< Ambiguous points resolved by the coarser channel (6).
+  std::uint32_t coarse_rejected = 0;  ///< Matches inconsistent with the coarser channel (8).
+  std::uint32_t figural_continuity_length = 0;  ///< f used for this channel.
+};
+
+/// What one pair produced.
+struct MatchStats {
+  std::uint32_t scales = 0;
+  std::array<ScaleMatchStats, kMaxEdgeScales> scale{};
+  std::uint32_t matched = 0;         ///< Edgels appended to the output.
+  std::uint32_t output_dropped = 0;  ///< Edgels the output had no room for.
+};
+
+/// Summary of one channel's matches in one kCoarseCellPx square, for steps 6 and 8.
+struct CoarseCell {
+  float min_disparity = 0.0f;
+  float max_disparity = 0.0f;
+  float sum_disparity = 0.0f;
+  std::uint32_t count = 0;
+};
+
+/// Disparity marker of a contour point without a match (point_disparities).
+inline constexpr float kNoDisparity = -1.0e30f;
+
+/// Non-owning view of a workspace (see StereoWorkspace); all spans at the workspace capacity.
+struct StereoWorkspaceView {
+  EdgeScratch edge;
+  EdgeMaps left_maps;
+  EdgeMaps right_maps;
+  std::uint32_t scales = 0;  ///< Channels the workspace has room for.
+  std::array<std::span<EdgePoint>, kMaxEdgeScales> points{};
+  std::array<std::span<EdgeContour>, kMaxEdgeScales> contours{};
+  std::array<std::span<std::uint8_t>, kMaxEdgeScales> marks{};
+  std::array<std::span<float>, kMaxEdgeScales> disparities{};
+  std::span<std::uint32_t> point_counts;    ///< One per channel, written by the matcher.
+  std::span<std::uint32_t> contour_counts;  ///< One per channel, written by the matcher.
+  std::span<std::uint8_t> plane;            ///< kMaxContourLength * kMaxDisparities.
+  std::span<std::uint8_t> horizontal;       ///< kMaxContourLength.
+  std::span<PlaneRow> rows;                 ///< kMaxContourLength.
+  PlaneScratch* plane_scratch = nullptr;
+  std::span<CoarseCell> coarse_a;
+  std::span<CoarseCell> coarse_b;
+};
+
+/// All storage of the stereo stage for capacity profile P (thesis 3.1-3.5): filter planes,
+/// zero-crossing maps of both images, the left contours of every channel with their stage
+/// marks and disparities (kept after a run for drawing Figs. 3-10..3-16), one disparity-space
+/// plane and its scratch, and the coarse-to-fine summaries. Put one in the static arena.
+template <const CapacityProfile& P>
+struct StereoWorkspace {
+  static constexpr int kWidth = P.max_image_width;
+  static constexpr int kHeight = P.max_image_height;
+  static constexpr std::size_t kScales = P.edge_scales;
+  static constexpr std::size_t kCoarseCells =
+      static_cast<std::size_t>((kWidth + kCoarseCellPx - 1) / kCoarseCellPx) *
+      static_cast<std::size_t>((kHeight + kCoarseCellPx - 1) / kCoarseCellPx);
+  static_assert(kScales >= 1 && kScales <= kMaxEdgeScales, "profile edge_scales out of range");
+
+  ImageBuffer<float, kWidth, kHeight> smooth_x;
+  ImageBuffer<float, kWidth, kHeight> second_x;
+  ImageBuffer<float, kWidth, kHeight> response;
+  ImageBuffer<float, kWidth, kHeight> left_subpixel;
+  ImageBuffer<float, kWidth, kHeight> right_subpixel;
+  ImageBuffer<std::uint8_t, kWidth, kHeight> visited;
+  ImageBuffer<std::uint8_t, kWidth, kHeight> left_codes;
+  ImageBuffer<std::uint8_t, kWidth, kHeight> right_codes;
+  std::array<float, static_cast<std::size_t>(std::max(kWidth, kHeight) + 2 * kMaxKernelRadius)>
+      row{};
+  std::array<std::array<EdgePoint, P.max_edge_points>, kScales> points{};
+  std::array<std::array<EdgeContour, P.max_contours>, kScales> contours{};
+  std::array<std::array<std::uint8_t, P.max_edge_points>, kScales> marks{};
+  std::array<std::array<float, P.max_edge_points>, kScales> disparities{};
+  std::array<std::uint32_t, kScales> point_counts{};
+  std::array<std::uint32_t, kScales> contour_counts{};
+  std::array<std::uint8_t, static_cast<std::size_t>(kMaxContourLength) * kMaxDisparities> plane{};
+  std::array<std::uint8_t, kMaxContourLength> horizontal{};
+  std::array<PlaneRow, kMaxContourLength> rows{};
+  PlaneScratch plane_scratch{};
+  std::array<CoarseCell, kCoarseCells> coarse_a{};
+  std::array<CoarseCell, kCoarseCells> coarse_b{};
+
+  [[nodiscard]] StereoWorkspaceView view() noexcept {
+    StereoWorkspaceView v;
+    v.edge = EdgeScratch{*smooth_x.view(kWidth, kHeight), *second_x.view(kWidth, kHeight),
+                         *response.view(kWidth, kHeight), *visited.view(kWidth, kHeight),
+                         std::span<float>(row)};
+    v.left_maps = EdgeMaps{*left_codes.view(kWidth, kHeight), *left_subpixel.view(kWidth, kHeight)};
+    v.right_maps =
+        EdgeMaps{*right_codes.view(kWidth, kHeight), *right_subpixel.view(kWidth, kHeight)};
+    v.scales = static_cast<std::uint32_t>(kScales);
+    for (std::size_t s = 0; s < kScales; ++s) {
+      v.points[s] = points[s];
+      v.contours[s] = contours[s];
+      v.marks[s] = marks[s];
+      v.disparities[s] = disparities[s];
+    }
+    v.point_counts = point_counts;
+    v.contour_counts = contour_counts;
+    v.plane = plane;
+    v.horizontal = horizontal;
+    v.rows = rows;
+    v.plane_scratch = &plane_scratch;
+    v.coarse_a = coarse_a;
+    v.coarse_b = coarse_b;
+    return v;
+  }
+
+  /// After a run: the left contour points of channel `scale` (0 = coarsest), their stage_mark
+  /// bits and their channel disparities (kNoDisparity when unmatched), index-aligned.
+  [[nodiscard]] std::span<const EdgePoint> left_points(std::size_t scale) const noexcept {
+    return std::span<const EdgePoint>(points[scale]).first(point_counts[scale]);
+  }
+  [[nodiscard]] std::span<const EdgeContour> left_contours(std::size_t scale) const noexcept {
+    return std::span<const EdgeContour>(contours[scale]).first(contour_counts[scale]);
+  }
+  [[nodiscard]] std::span<const std::uint8_t> stage_marks(std::size_t scale) const noexcept {
+    return std::span<const std::uint8_t>(marks[scale]).first(point_counts[scale]);
+  }
+  [[nodiscard]] std::span<const float> point_disparities(std::size_t scale) const noexcept {
+    return std::span<const float>(disparities[scale]).first(point_counts[scale]);
+  }
+};
+
+/// The matcher (thesis 3.1 with the modified steps 4-5): for each channel, coarse to fine,
+/// edges of both images (steps 1-2), the disparity-space plane of every left contour at every
+/// disparity with the +-epsilon vertical tolerance (steps 3-5), following, validity checks and
+/// disambiguation in the plane (5-1..5-3), then coarser-channel disambiguation (6) and
+/// consistency (8). The finest channel's matches are the output.
+class StereoMatcher {
+ public:
+  constexpr StereoMatcher(const EdgeParams& edges, const MatchParams& match) noexcept
+      : edges_(edges), match_(match) {}
+
+  /// invalid_argument when a parameter is out of its documented range (including a disparity
+  /// range wider than kMaxDisparities columns).
+  [[nodiscard]] static Result<void> validate(const EdgeParams& edges,
+                                             const MatchParams& match) noexcept;
+
+  /// Matches one rectified pair and APPENDS the finest channel's matched left edgels to `out`
+  /// (points of one left contour consecutive, contours in raster order of their first-found
+  /// pixel). Errors: size_mismatch (left/right sizes differ), capacity_exceeded (image larger
+  /// than the workspace, or more channels than it holds), invalid_argument (parameters).
+  /// Empty, blank or saturated images give an empty valid result.
+  [[nodiscard]] Result<MatchStats> run(ConstImageU8 left, ConstImageU8 right,
+                                       const StereoWorkspaceView& ws,
+                                       Bounded<MatchedEdgel>& out) const noexcept;
+
+  template <const CapacityProfile& P>
+  [[nodiscard]] Result<MatchStats> run(ConstImageU8 left, ConstImageU8 right,
+                                       StereoWorkspace<P>& ws,
+                                       Bounded<MatchedEdgel>& out) const noexcept {
+    return run(left, right, ws.view(), out);
+  }
+
+  [[nodiscard]] constexpr const EdgeParams& edge_params() const noexcept { return edges_; }
+  [[nodiscard]] constexpr const MatchParams& match_params() const noexcept { return match_; }
+
+ private:
+  EdgeParams edges_;
+  MatchParams match_;
+};
+
+}  // namespace marvel::core::stereo

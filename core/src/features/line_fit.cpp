@@ -1,0 +1,170 @@
+// Pavlidis split-and-merge and orthogonal least-squares 3-D line fits (thesis 2.3.4).
+#include "marvel/core/features/line_fit.hpp"
+
+#include <cmath>
+#include <cstddef>
+
+namespace marvel::core::features {
+namespace {
+
+constexpr int kPowerIterations = 64;
+
+bool all_finite(std::span<const Eigen::Vector3d> points) noexcept {
+  for (const Eigen::Vector3d& p : points) {
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) return false;
+  }
+  return true;
+}
+
+// Fit without the finiteness scan (callers have checked).
+Result<Line3> fit_checked(std::span<const Eigen::Vector3d> points) noexcept {
+  if (points.size() < 2) return std::unexpected(Error::empty_input);
+  const double n = static_cast<double>(points.size());
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points) centroid += p;
+  centroid /= n;
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector3d q = p - centroid;
+    scatter.noalias() += q * q.transpose();
+  }
+  if (!(scatter.trace() > 0.0)) return std::unexpected(Error::numeric_failure);  // coincident
+  // Start from the chord: close to the principal axis for a chain of points along a line.
+  Eigen::Vector3d v = points.back() - points.front();
+  if (!(v.squaredNorm() > 0.0)) v = Eigen::Vector3d(1.0, 1.0, 1.0);
+  v.normalize();
+  for (int i = 0; i < kPowerIterations; ++i) {
+    const Eigen::Vector3d next = scatter * v;
+    const double norm = next.norm();
+    if (!(norm > 0.0) || !std::isfinite(norm)) break;
+    v = next / norm;
+  }
+  // Orient the direction from the first point towards the last (deterministic sign).
+  if (v.dot(points.back() - points.front()) < 0.0) v = -v;
+  Line3 line;
+  line.centroid = centroid;
+  line.direction = v;
+  double sum_sq = 0.0;
+  bool first = true;
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector3d q = p - centroid;
+    const double t = q.dot(v);
+    const double dist = (q - t * v).norm();
+    sum_sq += dist * dist;
+    if (dist > line.max_distance) line.max_distance = dist;
+    if (first || t < line.t_min) line.t_min = t;
+    if (first || t > line.t_max) line.t_max = t;
+    first = false;
+  }
+  line.rms_distance = std::sqrt(sum_sq / n);
+  return line;
+}
+
+// Largest orthogonal deviation of the segment's points from its least-squares line.
+double fit_error(std::span<const Eigen::Vector3d> points, Segment s) noexcept {
+  const auto line = fit_checked(points.subspan(s.first, s.size()));
+  return line ? line->max_distance : 0.0;
+}
+
+// Index of the interior point farthest from the chord of segment s (s.first if none).
+std::uint32_t farthest_from_chord(std::span<const Eigen::Vector3d> points, Segment s) noexcept {
+  const Eigen::Vector3d a = points[s.first];
+  Eigen::Vector3d u = points[s.last] - a;
+  const double len = u.norm();
+  const bool degenerate = !(len > 0.0);
+  if (!degenerate) u /= len;
+  std::uint32_t best = s.first;
+  double best_dist = -1.0;
+  for (std::uint32_t i = s.first + 1; i < s.last; ++i) {
+    const Eigen::Vector3d q = points[i] - a;
+    const double dist = degenerate ? q.norm() : (q - q.dot(u) * u).norm();
+    if (dist > best_dist) {
+      best_dist = dist;
+      best = i;
+    }
+  }
+  return best;
+}
+
+// Inserts `s` at position k of `out` (room has been checked).
+void insert_at(Bounded<Segment>& out, std::size_t k, Segment s) noexcept {
+  out.push(s);
+  for (std::size_t i = out.size() - 1; i > k; --i) out[i] = out[i - 1];
+  out[k] = s;
+}
+
+void erase_at(Bounded<Segment>& out, std::size_t k) noexcept {
+  for (std::size_t i = k; i + 1 < out.size(); ++i) out[i] = out[i + 1];
+  out.truncate(out.size() - 1);
+}
+
+}  // namespace
+
+Result<Line3> fit_line(std::span<const Eigen::Vector3d> points) noexcept {
+  if (points.size() < 2) return std::unexpected(Error::empty_input);
+  if (!all_finite(points)) return std::unexpected(Error::numeric_failure);
+  return fit_checked(points);
+}
+
+Result<SplitMergeStats> split_and_merge(std::span<const Eigen::Vector3d> points,
+                                        const SplitMergeParams& params,
+                                        Bounded<Segment>& out) noexcept {
+  out.clear();
+  if (points.size() < 2) return std::unexpected(Error::empty_input);
+  if (out.capacity() == 0 || !std::isfinite(params.tolerance) || !(params.tolerance > 0.0)) {
+    return std::unexpected(Error::invalid_argument);
+  }
+  if (points.size() > 0xFFFFFFFFu) return std::unexpected(Error::capacity_exceeded);
+  if (!all_finite(points)) return std::unexpected(Error::numeric_failure);
+
+  SplitMergeStats stats;
+  out.push(Segment{0, static_cast<std::uint32_t>(points.size() - 1)});
+
+  // Split phase. Each step either splits segment k (at most capacity - 1 times) or moves on.
+  std::size_t k = 0;
+  const std::size_t max_steps = 2 * out.capacity() + 2;
+  for (std::size_t step = 0; step < max_steps && k < out.size(); ++step) {
+    const Segment s = out[k];
+    if (s.size() < 3 || fit_error(points, s) <= params.tolerance) {
+      ++k;
+      continue;
+    }
+    const std::uint32_t at = farthest_from_chord(points, s);
+    if (at <= s.first || at >= s.last) {
+      ++k;
+      continue;
+    }
+    if (out.full()) {
+      ++stats.splits_refused;
+      out.count_dropped(1);
+      ++k;
+      continue;
+    }
+    out[k] = Segment{s.first, at};
+    insert_at(out, k + 1, Segment{at, s.last});
+    ++stats.splits;
+  }
+
+  // Merge phase: merge the best-fitting adjacent pair while its union is within tolerance.
+  const std::size_t max_merges = out.size();
+  for (std::size_t m = 0; m < max_merges && out.size() > 1; ++m) {
+    std::size_t best = out.size();
+    double best_error = params.tolerance;
+    for (std::size_t j = 0; j + 1 < out.size(); ++j) {
+      const double e = fit_error(points, Segment{out[j].first, out[j + 1].last});
+      if (e <= best_error) {
+        if (best == out.size() || e < best_error) {
+          best = j;
+          best_error = e;
+        }
+      }
+    }
+    if (best == out.size()) break;
+    out[best].last = out[best + 1].last;
+    erase_at(out, best + 1);
+    ++stats.merges;
+  }
+  return stats;
+}
+
+}  // namespace marvel::core::features

@@ -1,0 +1,161 @@
+// Vertical-edge extraction (thesis 2.3.4): contours to 3-D segments, selection of reliable edges.
+#include "marvel/core/features/vertical_edges.hpp"
+
+#include <cmath>
+#include <cstddef>
+
+namespace marvel::core::features {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+bool positive_finite(double v) noexcept { return std::isfinite(v) && v > 0.0; }
+
+bool params_valid(const VerticalEdgeParams& p) noexcept {
+  return std::isfinite(p.max_tilt_deg) && p.max_tilt_deg >= 0.0 && p.max_tilt_deg <= 90.0 &&
+         std::isfinite(p.min_length_mm) && p.min_length_mm >= 0.0 &&
+         std::isfinite(p.floor_height_mm) && std::isfinite(p.ceiling_height_mm) &&
+         p.ceiling_height_mm > p.floor_height_mm && positive_finite(p.line_tolerance_px) &&
+         p.min_support >= 2 && std::isfinite(p.min_disparity_px) && p.min_disparity_px >= 0.0;
+}
+
+// Disparity-space coordinates (alpha right, gamma up, disparity) of a point on a fitted line to
+// the robot frame (Eq. 2.1-2.3). Caller checks disparity > 0.
+RobotPoint disparity_space_to_robot(const StereoRig& rig, const Eigen::Vector3d& q) noexcept {
+  const double d_mm = rig.focal_length_mm * rig.baseline_mm / (rig.pixel_width_mm * q.z());
+  return RobotPoint{
+      rig.pixel_width_mm * q.x() * d_mm / rig.focal_length_mm, d_mm,
+      rig.pixel_height_mm * q.y() * d_mm / rig.focal_length_mm + rig.camera_height_mm};
+}
+
+enum class Verdict : std::uint8_t { kept, tilt, short_edge, below_floor, ceiling, geometry };
+
+// Fits and judges one segment; fills `edge` when kept.
+Verdict judge_segment(std::span<const Eigen::Vector3d> points, const StereoRig& rig,
+                      const VerticalEdgeParams& params, VerticalEdge& edge) noexcept {
+  const auto line = fit_line(points);
+  if (!line) return Verdict::geometry;
+  const Eigen::Vector3d a = line->at(line->t_min);
+  const Eigen::Vector3d b = line->at(line->t_max);
+  if (!(a.z() > params.min_disparity_px) || !(b.z() > params.min_disparity_px)) {
+    return Verdict::geometry;
+  }
+  RobotPoint p = disparity_space_to_robot(rig, a);
+  RobotPoint q = disparity_space_to_robot(rig, b);
+  if (q.z_mm < p.z_mm) {
+    const RobotPoint t = p;
+    p = q;
+    q = t;
+  }
+  const double dx = q.x_mm - p.x_mm;
+  const double dy = q.y_mm - p.y_mm;
+  const double dz = q.z_mm - p.z_mm;
+  const double length = std::sqrt(dx * dx + dy * dy + dz * dz);
+  if (!std::isfinite(length)) return Verdict::geometry;
+  const double tilt_deg =
+      length > 0.0 ? std::acos(dz / length < 1.0 ? dz / length : 1.0) * (180.0 / kPi) : 90.0;
+  if (tilt_deg > params.max_tilt_deg) return Verdict::tilt;
+  if (!(length > params.min_length_mm)) return Verdict::short_edge;
+  const RobotPoint mid{(p.x_mm + q.x_mm) / 2.0, (p.y_mm + q.y_mm) / 2.0, (p.z_mm + q.z_mm) / 2.0};
+  if (mid.z_mm < params.floor_height_mm) return Verdict::below_floor;
+  if (mid.z_mm >= params.ceiling_height_mm) return Verdict::ceiling;
+  const auto m = project(rig, mid);
+  if (!m) return Verdict::geometry;
+  const auto bounds = uncertainty(rig, *m, params.geometry);
+  if (!bounds) return Verdict::geometry;
+  edge.bottom = p;
+  edge.top = q;
+  edge.midpoint = mid;
+  edge.uncertainty = *bounds;
+  edge.midpoint_disparity_px = m->disparity_px;
+  edge.left_column_px = m->x_left_px;
+  edge.length_mm = length;
+  edge.tilt_deg = tilt_deg;
+  edge.support = static_cast<std::uint32_t>(points.size());
+  return Verdict::kept;
+}
+
+}  // namespace
+
+Result<VerticalEdgeStats> extract_vertical_edges(std::span<const MatchedEdgel> edgels,
+                                                 const StereoRig& rig,
+                                                 const VerticalEdgeParams& params,
+                                                 VerticalEdgeScratch scratch,
+                                                 Bounded<VerticalEdge>& out) noexcept {
+  if (!rig_is_valid(rig) || !params_valid(params) || scratch.contour_points.empty() ||
+      scratch.segments.empty()) {
+    return std::unexpected(Error::invalid_argument);
+  }
+  VerticalEdgeStats stats;
+  const double cx = rig.left_centre.x_px;
+  const double cy = rig.left_centre.y_px;
+  std::size_t begin = 0;
+  // Each pass consumes one contour run (at least one edgel), so edgels.size() passes suffice.
+  while (begin < edgels.size()) {
+    const std::uint32_t contour = edgels[begin].contour;
+    std::size_t end = begin;
+    while (end < edgels.size() && edgels[end].contour == contour) ++end;
+    ++stats.contours;
+
+    std::size_t n = 0;
+    EdgeSign sign = edgels[begin].sign;
+    bool have_sign = false;
+    for (std::size_t i = begin; i < end; ++i) {
+      const MatchedEdgel& e = edgels[i];
+      if (!std::isfinite(e.x_left_px) || !std::isfinite(e.disparity_px) ||
+          !(static_cast<double>(e.disparity_px) > params.min_disparity_px)) {
+        ++stats.edgels_invalid;
+        continue;
+      }
+      if (n == scratch.contour_points.size()) {
+        ++stats.edgels_dropped;
+        continue;
+      }
+      if (!have_sign && e.sign != EdgeSign::horizontal) {
+        sign = e.sign;
+        have_sign = true;
+      }
+      scratch.contour_points[n++] =
+          Eigen::Vector3d(static_cast<double>(e.x_left_px) - cx, cy - static_cast<double>(e.y_px),
+                          static_cast<double>(e.disparity_px));
+    }
+    begin = end;
+    if (n < params.min_support) {
+      if (n > 0) ++stats.rejected_few_edgels;
+      continue;
+    }
+
+    const std::span<const Eigen::Vector3d> points(scratch.contour_points.data(), n);
+    Bounded<Segment> segments(scratch.segments);
+    const auto sm = split_and_merge(points, SplitMergeParams{params.line_tolerance_px}, segments);
+    if (!sm) {
+      ++stats.rejected_geometry;
+      continue;
+    }
+    stats.segments_refused += sm->splits_refused;
+    for (const Segment& s : segments.items()) {
+      ++stats.segments;
+      if (s.size() < params.min_support) {
+        ++stats.rejected_few_edgels;
+        continue;
+      }
+      VerticalEdge edge;
+      switch (judge_segment(points.subspan(s.first, s.size()), rig, params, edge)) {
+        case Verdict::kept:
+          edge.contour = contour;
+          edge.sign = sign;
+          ++stats.edges;
+          out.push(edge);
+          break;
+        case Verdict::tilt: ++stats.rejected_tilt; break;
+        case Verdict::short_edge: ++stats.rejected_short; break;
+        case Verdict::below_floor: ++stats.rejected_below_floor; break;
+        case Verdict::ceiling: ++stats.rejected_ceiling; break;
+        case Verdict::geometry: ++stats.rejected_geometry; break;
+      }
+    }
+  }
+  return stats;
+}
+
+}  // namespace marvel::core::features

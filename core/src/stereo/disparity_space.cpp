@@ -1,0 +1,492 @@
+// Disparity-space plane processing of one left contour (thesis 3.3.1, 3.4, 3.5).
+#include "marvel/core/stereo/disparity_space.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace marvel::core::stereo {
+namespace {
+
+constexpr std::uint8_t kKept = 1;
+constexpr std::uint8_t kClaimed = 2;
+
+/// Thinning (3.3.1): each run of adjacent matched cells in a row (widened by the +-epsilon
+/// vertical tolerance) becomes one cell: among the run's epipolar-row cells (all its cells if
+/// it has none), the one nearest the previous row's kept cell within c (least disparity
+/// variation), else the one nearest the run's centre.
+void thin(const DisparityPlane& p, int jump, std::span<PlaneRow> rows, PlaneStats& st) noexcept {
+  const int d_count = static_cast<int>(p.disparities);
+  for (std::uint32_t i = 0; i < p.rows; ++i) {
+    std::uint8_t* row = p.cells.data() + static_cast<std::size_t>(i) * p.disparities;
+    if (p.horizontal[i] != 0) {
+      for (int k = 0; k < d_count; ++k) row[k] = 0;
+      continue;
+    }
+    const std::uint8_t* prev = i > 0 ? row - p.disparities : nullptr;
+    int kept = 0;
+    int k = 0;
+    while (k < d_count) {
+      if (row[k] == 0) {
+        ++k;
+        continue;
+      }
+      const int a = k;
+      while (k < d_count && row[k] != 0) ++k;
+      const int b = k - 1;
+      bool any_on = false;
+      for (int q = a; q <= b; ++q) any_on = any_on || (row[q] & kPlaneOnEpipolar) != 0;
+      const auto eligible = [&](int q) { return !any_on || (row[q] & kPlaneOnEpipolar) != 0; };
+      // Target disparity: the previous row's nearest kept cell within c, else the run centre.
+      int target2 = a + b;  // twice the target, so the centre of an even run is exact
+      if (prev != nullptr) {
+        int best = jump + 1;
+        for (int q = std::max(0, a - jump); q <= std::min(d_count - 1, b + jump); ++q) {
+          if (prev[q] == 0) continue;
+          const int dist = q < a ? a - q : (q > b ? q - b : 0);
+          if (dist < best) {
+            best = dist;
+            target2 = 2 * q;
+          }
+        }
+      }
+      int keep = a;
+      int keep_dist = -1;
+      for (int q = a; q <= b; ++q) {
+        if (!eligible(q)) continue;
+        const int dist = 2 * q > target2 ? 2 * q - target2 : target2 - 2 * q;
+        if (keep_dist < 0 || dist < keep_dist) {
+          keep_dist = dist;
+          keep = q;
+        }
+      }
+      for (int q = a; q <= b; ++q) row[q] = q == keep ? kKept : 0;
+      ++kept;
+    }
+    st.cells += static_cast<std::uint32_t>(kept);
+    if (kept >= 1) rows[i].marks |= stage_mark::any_candidate;
+    if (kept == 1) rows[i].marks |= stage_mark::matched;
+  }
+}
+
+/// Contour following (5-1): scans rows for unclaimed cells and traces each, taking in the next
+/// row the unclaimed cell within [delta - c, delta + c] nearest delta (lower one on ties).
+void follow(const DisparityPlane& p, int jump, PlaneScratch& s, PlaneStats& st) noexcept {
+  const int d_count = static_cast<int>(p.disparities);
+  for (std::uint32_t i = 0; i < p.rows; ++i) {
+    for (int k = 0; k < d_count; ++k) {
+      std::uint8_t* cell0 = p.cells.data() + static_cast<std::size_t>(i) * p.disparities;
+      if (cell0[k] != kKept) continue;
+      const bool store = !s.tracks.full();
+      if (!store) ++st.tracks_dropped;
+      PlaneTrack t;
+      t.first_row = i;
+      t.cell_offset = static_cast<std::uint32_t>(s.track_cells.size());
+      bool storing = store;
+      int cur = k;
+      for (std::uint32_t r = i; r < p.rows;) {
+        p.cells[static_cast<std::size_t>(r) * p.disparities + static_cast<std::size_t>(cur)] =
+            kClaimed;
+        if (storing) {
+          if (s.track_cells.push(PlaneCell{static_cast<float>(cur), false, false})) {
+            ++t.count;
+          } else {
+            ++st.cells_dropped;
+            storing = false;
+          }
+        }
+        ++r;
+        if (r >= p.rows) break;
+        const std::uint8_t* next = p.cells.data() + static_cast<std::size_t>(r) * p.disparities;
+        int found = -1;
+        for (int d = 0; d <= jump && found < 0; ++d) {
+          if (cur - d >= 0 && next[cur - d] == kKept) {
+            found = cur - d;
+          } else if (d > 0 && cur + d < d_count && next[cur + d] == kKept) {
+            found = cur + d;
+          }
+        }
+        if (found < 0) break;
+        cur = found;
+      }
+      if (store && t.count > 0) {
+        t.matched_count = t.count;
+        s.tracks.push(t);
+        ++st.tracks;
+      }
+    }
+  }
+}
+
+/// Horizontal segment extension (5-2.a): a track ending just before a horizontal section is
+/// linked to the track starting right after it when the disparity change over the j points
+/// crossed is at most j*h (nearest such track; lower index on ties).
+void extend(const DisparityPlane& p, float h, PlaneScratch& s, PlaneStats& st) noexcept {
+  std::span<PlaneTrack> tracks = s.tracks.items();
+  for (PlaneTrack& t : tracks) {
+    const std::uint32_t end = t.first_row + t.count - 1;
+    std::uint32_t r = end + 1;
+    if (r >= p.rows || p.horizontal[r] == 0) continue;
+    while (r < p.rows && p.horizontal[r] != 0) ++r;
+    if (r >= p.rows) continue;
+    const float j = static_cast<float>(r - end);
+    const float d_end = s.track_cells[t.cell_offset + t.count - 1].disparity;
+    std::int32_t best = -1;
+    float best_diff = 0.0f;
+    for (std::size_t u = 0; u < tracks.size(); ++u) {
+      const PlaneTrack& cand = tracks[u];
+      if (cand.first_row != r || cand.has_previous) continue;
+      const float diff = std::fabs(s.track_cells[cand.cell_offset].disparity - d_end);
+      if (diff <= j * h && (best < 0 || diff < best_diff)) {
+        best = static_cast<std::int32_t>(u);
+        best_diff = diff;
+      }
+    }
+    if (best >= 0) {
+      t.next = best;
+      tracks[static_cast<std::size_t>(best)].has_previous = true;
+      ++st.extensions;
+    }
+  }
+}
+
+/// Concatenates linked tracks into chains, interpolating disparity linearly over the
+/// horizontal points between them.
+void flatten(PlaneScratch& s, PlaneStats& st) noexcept {
+  std::span<const PlaneTrack> tracks = s.tracks.items();
+  for (const PlaneTrack& head : tracks) {
+    if (head.has_previous) continue;
+    if (s.chains.full()) {
+      ++st.tracks_dropped;
+      continue;
+    }
+    PlaneTrack c;
+    c.first_row = head.first_row;
+    c.cell_offset = static_cast<std::uint32_t>(s.chain_cells.size());
+    const PlaneTrack* cur = &head;
+    bool ok = true;
+    // Each link moves to a later track, so at most tracks.size() steps.
+    for (std::size_t step = 0; step < tracks.size() && ok; ++step) {
+      for (std::uint32_t q = 0; q < cur->count && ok; ++q) {
+        ok = s.chain_cells.push(s.track_cells[cur->cell_offset + q]);
+        if (ok) {
+          ++c.count;
+          ++c.matched_count;
+        }
+      }
+      if (!ok || cur->next < 0) break;
+      const PlaneTrack& nxt = tracks[static_cast<std::size_t>(cur->next)];
+      const std::uint32_t end = cur->first_row + cur->count - 1;
+      const float d0 = s.track_cells[cur->cell_offset + cur->count - 1].disparity;
+      const float d1 = s.track_cells[nxt.cell_offset].disparity;
+      const auto span_rows = static_cast<float>(nxt.first_row - end);
+      for (std::uint32_t r = end + 1; r < nxt.first_row && ok; ++r) {
+        const float t = static_cast<float>(r - end) / span_rows;
+        ok = s.chain_cells.push(PlaneCell{d0 + (d1 - d0) * t, true, false});
+        if (ok) ++c.count;
+      }
+      cur = &nxt;
+    }
+    if (!ok) ++st.cells_dropped;
+    if (c.count > 0) s.chains.push(c);
+  }
+}
+
+/// Marks `bit` on the rows covered by exactly one surviving track of `list`.
+void mark_unique(std::span<const PlaneTrack> list, std::span<const PlaneCell> cells,
+                 std::uint32_t n_rows, PlaneScratch& s, std::span<PlaneRow> rows,
+                 std::uint8_t bit) noexcept {
+  for (std::uint32_t i = 0; i < n_rows; ++i) s.coverage[i] = 0;
+  for (const PlaneTrack& t : list) {
+    if (t.removed) continue;
+    for (std::uint32_t q = 0; q < t.count; ++q) {
+      if (!cells[t.cell_offset + q].removed) ++s.coverage[t.first_row + q];
+    }
+  }
+  for (std::uint32_t i = 0; i < n_rows; ++i) {
+    if (s.coverage[i] == 1) rows[i].marks |= bit;
+  }
+}
+
+/// Largest distance of points (a, b) exclusive of a chain from the chord a-b; sets `at`.
+float max_deviation(const PlaneCell* c, std::uint32_t a, std::uint32_t b,
+                    std::uint32_t& at) noexcept {
+  const float dx = static_cast<float>(b - a);
+  const float dy = c[b].disparity - c[a].disparity;
+  const float norm = std::sqrt(dx * dx + dy * dy);
+  float best = 0.0f;
+  at = a;
+  for (std::uint32_t q = a + 1; q < b; ++q) {
+    const float dev =
+        std::fabs(dy * static_cast<float>(q - a) - dx * (c[q].disparity - c[a].disparity)) / norm;
+    if (dev > best) {
+      best = dev;
+      at = q;
+    }
+  }
+  return best;
+}
+
+/// Disparity gradient (5-2.c): split-and-merge straight-line approximation [Pavlidis 1982]
+/// of the chain in (arc length, disparity) with the line tolerance; cells of segments steeper
+/// than g are removed (endpoints shared with an accepted segment stay).
+void disparity_gradient(PlaneTrack& chain, PlaneCell* c, const PlaneParams& prm, PlaneScratch& s,
+                        PlaneStats& st) noexcept {
+  const std::uint32_t n = chain.count;
+  if (n < 2) return;
+  std::uint32_t* is_break = s.breakpoints.data();
+  for (std::uint32_t q = 0; q < n; ++q) is_break[q] = 0;
+  is_break[0] = 1;
+  is_break[n - 1] = 1;
+  // Split: explicit stack of segments packed as (a << 16) | b; at most one push per new break.
+  std::uint32_t top = 0;
+  s.segment_stack[top++] = (0u << 16) | (n - 1);
+  while (top > 0) {
+    const std::uint32_t seg = s.segment_stack[--top];
+    const std::uint32_t a = seg >> 16;
+    const std::uint32_t b = seg & 0xFFFFu;
+    if (b <= a + 1) continue;
+    std::uint32_t at = a;
+    if (max_deviation(c, a, b, at) <= prm.line_tolerance_px) continue;
+    is_break[at] = 1;
+    if (top + 2 <= s.segment_stack.size()) {
+      s.segment_stack[top++] = (a << 16) | at;
+      s.segment_stack[top++] = (at << 16) | b;
+    }
+  }
+  // Merge: drop a breakpoint when the joined segment still fits; repeat while anything merges.
+  for (int pass = 0; pass < 8; ++pass) {
+    bool merged = false;
+    std::uint32_t prev = 0;
+    for (std::uint32_t q = 1; q + 1 < n; ++q) {
+      if (is_break[q] == 0) continue;
+      std::uint32_t next = q + 1;
+      while (next < n - 1 && is_break[next] == 0) ++next;
+      std::uint32_t at = 0;
+      if (max_deviation(c, prev, next, at) <= prm.line_tolerance_px) {
+        is_break[q] = 0;
+        merged = true;
+      } else {
+        prev = q;
+      }
+    }
+    if (!merged) break;
+  }
+  // Remove steep segments, then restore endpoints of accepted ones.
+  bool any = false;
+  for (int phase = 0; phase < 2; ++phase) {
+    std::uint32_t a = 0;
+    for (std::uint32_t b = 1; b < n; ++b) {
+      if (is_break[b] == 0) continue;
+      const float slope = std::fabs(c[b].disparity - c[a].disparity) / static_cast<float>(b - a);
+      const bool steep = slope > prm.disparity_gradient_limit;
+      if (phase == 0 && steep) {
+        for (std::uint32_t q = a; q <= b; ++q) c[q].removed = true;
+        ++st.removed_gradient;
+        any = true;
+      } else if (phase == 1 && !steep) {
+        c[a].removed = false;
+        c[b].removed = false;
+      }
+      a = b;
+    }
+  }
+  (void)any;
+}
+
+/// Splits the surviving chains into pieces (maximal runs of kept cells) and rechecks figural
+/// continuity on pieces of chains that lost cells.
+void make_pieces(PlaneScratch& s, const PlaneParams& prm, PlaneStats& st) noexcept {
+  for (const PlaneTrack& chain : s.chains.items()) {
+    if (chain.removed) continue;
+    const PlaneCell* c = s.chain_cells.items().data() + chain.cell_offset;
+    std::uint32_t q = 0;
+    while (q < chain.count) {
+      if (c[q].removed) {
+        ++q;
+        continue;
+      }
+      const std::uint32_t a = q;
+      std::uint32_t matched = 0;
+      while (q < chain.count && !c[q].removed) {
+        if (!c[q].interpolated) ++matched;
+        ++q;
+      }
+      if (matched < prm.figural_continuity_length) {
+        ++st.removed_recheck;
+        continue;
+      }
+      PlaneTrack piece;
+      piece.first_row = chain.first_row + a;
+      piece.count = q - a;
+      piece.cell_offset = chain.cell_offset + a;
+      piece.matched_count = matched;
+      if (!s.pieces.push(piece)) ++st.tracks_dropped;
+    }
+  }
+}
+
+/// Contour subsumption (5-3.a): match B (length n+1 from j) is subsumed by A (m+1 from i),
+/// m > n, when i < j and i+m > j+n, or when A falls short of one end by at most xi < m - n
+/// (a zero shortfall counts, so equal starts or ends qualify).
+void subsume(PlaneScratch& s, const PlaneParams& prm, PlaneStats& st) noexcept {
+  std::span<PlaneTrack> pieces = s.pieces.items();
+  const auto xi = static_cast<std::int64_t>(prm.subsumption_relaxation);
+  for (PlaneTrack& b : pieces) {
+    const auto j = static_cast<std::int64_t>(b.first_row);
+    const auto n = static_cast<std::int64_t>(b.count) - 1;
+    for (const PlaneTrack& a : pieces) {
+      const auto m = static_cast<std::int64_t>(a.count) - 1;
+      if (&a == &b || m <= n) continue;
+      const auto i = static_cast<std::int64_t>(a.first_row);
+      const bool strict = i < j && i + m > j + n;
+      const std::int64_t short_start = i > j ? i - j : 0;
+      const std::int64_t short_end = (j + n) > (i + m) ? (j + n) - (i + m) : 0;
+      const bool relaxed = (m - n) > xi && short_start <= xi && short_end <= xi;
+      if (strict || relaxed) {
+        b.has_previous = true;  // Scratch flag: subsumed (applied after all comparisons).
+        break;
+      }
+    }
+  }
+  for (PlaneTrack& b : pieces) {
+    if (b.has_previous) {
+      b.removed = true;
+      ++st.removed_subsumed;
+    }
+  }
+}
+
+/// Consistent disparities (5-3.b) and the per-row results.
+void consistent(const DisparityPlane& p, PlaneScratch& s, const PlaneParams& prm,
+                std::span<PlaneRow> rows, PlaneStats& st) noexcept {
+  std::span<const PlaneTrack> pieces = s.pieces.items();
+  std::span<const PlaneCell> cells = s.chain_cells.items();
+  for (std::uint32_t k = 0; k < p.disparities; ++k) s.histogram[k] = 0;
+  for (std::uint32_t i = 0; i < p.rows; ++i) s.coverage[i] = 0;
+  for (const PlaneTrack& t : pieces) {
+    if (t.removed) continue;
+    for (std::uint32_t q = 0; q < t.count; ++q) {
+      const std::uint32_t r = t.first_row + q;
+      if (s.coverage[r] == 0) {
+        rows[r].disparity = cells[t.cell_offset + q].disparity;
+        rows[r].interpolated = cells[t.cell_offset + q].interpolated;
+      }
+      ++s.coverage[r];
+    }
+  }
+  const auto bin_of = [&](float d) {
+    const long b = std::lround(static_cast<double>(d));
+    return static_cast<std::uint32_t>(std::clamp(b, 0L, static_cast<long>(p.disparities) - 1));
+  };
+  for (std::uint32_t i = 0; i < p.rows; ++i) {
+    if (s.coverage[i] != 1) continue;
+    rows[i].state = RowState::matched;
+    rows[i].marks |= stage_mark::subsumption | stage_mark::consistent;
+    ++s.histogram[bin_of(rows[i].disparity)];
+  }
+  for (std::uint32_t i = 0; i < p.rows; ++i) {
+    if (s.coverage[i] < 2) continue;
+    PlaneRow& row = rows[i];
+    row.candidate_count = 0;
+    int best_n = 0;
+    float best_d = 0.0f;
+    bool best_interp = false;
+    float near_dist = 0.0f;
+    float near_d = 0.0f;
+    bool near_interp = false;
+    bool near_any = false;
+    for (const PlaneTrack& t : pieces) {
+      if (t.removed || i < t.first_row || i >= t.first_row + t.count) continue;
+      const PlaneCell& cell = cells[t.cell_offset + (i - t.first_row)];
+      const float d = cell.disparity;
+      if (row.candidate_count < kMaxRowCandidates) {
+        row.candidates[row.candidate_count++] = d;
+      } else {
+        ++st.candidates_dropped;
+      }
+      const int count = s.histogram[bin_of(d)];
+      if (count > best_n) {
+        best_n = count;
+        best_d = d;
+        best_interp = cell.interpolated;
+      }
+      for (std::uint32_t k = 0; k < p.disparities; ++k) {
+        if (s.histogram[k] == 0) continue;
+        const float dist = std::fabs(d - static_cast<float>(k));
+        if (!near_any || dist < near_dist) {
+          near_any = true;
+          near_dist = dist;
+          near_d = d;
+          near_interp = cell.interpolated;
+        }
+      }
+    }
+    if (best_n > 0) {
+      row.state = RowState::matched;
+      row.disparity = best_d;
+      row.interpolated = best_interp;
+    } else if (near_any && near_dist <= prm.consistent_disparity_tolerance_px) {
+      row.state = RowState::matched;
+      row.disparity = near_d;
+      row.interpolated = near_interp;
+    } else {
+      row.state = RowState::ambiguous;
+      ++st.left_ambiguous;
+      continue;
+    }
+    row.marks |= stage_mark::consistent;
+    ++st.resolved_consistent;
+  }
+}
+
+}  // namespace
+
+Result<PlaneStats> process_disparity_plane(const DisparityPlane& plane, const PlaneParams& prm,
+                                           PlaneScratch& s, std::span<PlaneRow> rows) noexcept {
+  if (plane.rows > kMaxContourLength || plane.disparities > kMaxDisparities ||
+      plane.disparities == 0 ||
+      plane.cells.size() < static_cast<std::size_t>(plane.rows) * plane.disparities ||
+      plane.horizontal.size() < plane.rows || rows.size() < plane.rows) {
+    return std::unexpected(Error::invalid_argument);
+  }
+  if (!(prm.contour_jump_px >= 0.0f) || !(prm.horizontal_extension_px >= 0.0f) ||
+      !(prm.disparity_gradient_limit >= 0.0f) || !(prm.line_tolerance_px >= 0.0f) ||
+      !(prm.consistent_disparity_tolerance_px >= 0.0f) ||
+      prm.contour_jump_px > static_cast<float>(kMaxDisparities)) {
+    return std::unexpected(Error::invalid_argument);
+  }
+  PlaneStats st;
+  for (std::uint32_t i = 0; i < plane.rows; ++i) rows[i] = PlaneRow{};
+  s.tracks.reset();
+  s.chains.reset();
+  s.pieces.reset();
+  s.track_cells.reset();
+  s.chain_cells.reset();
+  if (plane.rows == 0) return st;
+  const int jump = static_cast<int>(std::ceil(prm.contour_jump_px));
+
+  thin(plane, jump, rows, st);                        // 4 + thinning (3.3.1)
+  follow(plane, jump, s, st);                         // 5-1
+  extend(plane, prm.horizontal_extension_px, s, st);  // 5-2.a
+  flatten(s, st);
+  mark_unique(s.chains.items(), s.chain_cells.items(), plane.rows, s, rows, stage_mark::extension);
+  for (PlaneTrack& c : s.chains.items()) {  // 5-2.b
+    if (c.matched_count < prm.figural_continuity_length) {
+      c.removed = true;
+      ++st.removed_figural;
+    }
+  }
+  mark_unique(s.chains.items(), s.chain_cells.items(), plane.rows, s, rows, stage_mark::figural);
+  for (PlaneTrack& c : s.chains.items()) {  // 5-2.c
+    if (!c.removed) {
+      disparity_gradient(c, s.chain_cells.items().data() + c.cell_offset, prm, s, st);
+    }
+  }
+  make_pieces(s, prm, st);  // 5-2.c recheck
+  mark_unique(s.pieces.items(), s.chain_cells.items(), plane.rows, s, rows, stage_mark::gradient);
+  subsume(s, prm, st);                  // 5-3.a
+  consistent(plane, s, prm, rows, st);  // 5-3.b
+  return st;
+}
+
+}  // namespace marvel::core::stereo

@@ -1,0 +1,120 @@
+// Tests of split-and-merge and the least-squares 3-D line fit.
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "marvel/core/features/line_fit.hpp"
+
+using namespace marvel::core;
+using namespace marvel::core::features;
+
+namespace {
+std::vector<Eigen::Vector3d> polyline(std::initializer_list<Eigen::Vector3d> corners, int per_leg,
+                                      double wiggle = 0.0) {
+  std::vector<Eigen::Vector3d> pts;
+  const std::vector<Eigen::Vector3d> c(corners);
+  for (std::size_t k = 0; k + 1 < c.size(); ++k) {
+    for (int i = 0; i < per_leg; ++i) {
+      const double t = static_cast<double>(i) / per_leg;
+      Eigen::Vector3d p = c[k] + t * (c[k + 1] - c[k]);
+      // Deterministic small deviation orthogonal-ish to the legs.
+      p.z() += wiggle * ((i % 3) - 1);
+      pts.push_back(p);
+    }
+  }
+  pts.push_back(c.back());
+  return pts;
+}
+}  // namespace
+
+TEST_CASE("fit_line recovers a known 3-D line") {
+  std::vector<Eigen::Vector3d> pts;
+  const Eigen::Vector3d origin(1.0, -2.0, 3.0);
+  const Eigen::Vector3d dir = Eigen::Vector3d(0.2, 0.3, 1.0).normalized();
+  for (int i = 0; i < 50; ++i) pts.push_back(origin + (i * 0.7) * dir);
+  const auto line = fit_line(pts);
+  REQUIRE(line.has_value());
+  CHECK(std::abs(line->direction.dot(dir)) == Approx(1.0).epsilon(1e-12));
+  CHECK(line->direction.dot(dir) > 0.0);  // oriented first -> last
+  CHECK(line->max_distance < 1e-9);
+  CHECK((line->at(line->t_min) - pts.front()).norm() < 1e-9);
+  CHECK((line->at(line->t_max) - pts.back()).norm() < 1e-9);
+}
+
+TEST_CASE("fit_line rejects degenerate and non-finite input") {
+  const std::array<Eigen::Vector3d, 1> one{Eigen::Vector3d::Zero()};
+  CHECK(fit_line(one).error() == Error::empty_input);
+  const std::array<Eigen::Vector3d, 3> same{Eigen::Vector3d::Ones(), Eigen::Vector3d::Ones(),
+                                            Eigen::Vector3d::Ones()};
+  CHECK(fit_line(same).error() == Error::numeric_failure);
+  std::array<Eigen::Vector3d, 3> bad{Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(),
+                                     Eigen::Vector3d::Zero()};
+  bad[2].x() = std::numeric_limits<double>::quiet_NaN();
+  CHECK(fit_line(bad).error() == Error::numeric_failure);
+}
+
+TEST_CASE("split-and-merge finds the corner of an L-shaped polyline") {
+  const auto pts = polyline({{0, 0, 0}, {10, 0, 0}, {10, 10, 0}}, 20, 0.02);
+  std::array<Segment, 16> storage{};
+  Bounded<Segment> segs(storage);
+  const auto stats = split_and_merge(pts, SplitMergeParams{0.1}, segs);
+  REQUIRE(stats.has_value());
+  REQUIRE(segs.size() == 2);
+  CHECK(segs[0].first == 0);
+  CHECK(segs[0].last == 20);  // the corner point
+  CHECK(segs[1].first == 20);
+  CHECK(segs[1].last == pts.size() - 1);
+}
+
+TEST_CASE("split-and-merge: a straight chain stays one segment, a zigzag gives its legs") {
+  std::array<Segment, 16> storage{};
+  Bounded<Segment> segs(storage);
+  const auto straight = polyline({{0, 0, 0}, {5, 5, 5}, {10, 10, 10}}, 15, 0.01);
+  REQUIRE(split_and_merge(straight, SplitMergeParams{0.1}, segs).has_value());
+  CHECK(segs.size() == 1);
+
+  const auto zigzag = polyline({{0, 0, 0}, {0, 0, 10}, {3, 0, 0}, {6, 0, 10}}, 12);
+  REQUIRE(split_and_merge(zigzag, SplitMergeParams{0.1}, segs).has_value());
+  REQUIRE(segs.size() == 3);
+  CHECK(segs[0].last == 12);
+  CHECK(segs[1].last == 24);
+  CHECK(segs[2].last == 36);
+}
+
+TEST_CASE("split-and-merge: a long leg and a short kink give two segments") {
+  const auto pts = polyline({{0, 0, 0}, {0, 0, 30}, {0, 1.5, 31}}, 30, 0.0);
+  std::array<Segment, 16> storage{};
+  Bounded<Segment> segs(storage);
+  const auto stats = split_and_merge(pts, SplitMergeParams{0.05}, segs);
+  REQUIRE(stats.has_value());
+  REQUIRE(segs.size() == 2);
+  CHECK(segs[0].last == 30);
+}
+
+TEST_CASE("split-and-merge counts splits it has no room for") {
+  const auto zigzag = polyline({{0, 0, 0}, {0, 0, 10}, {3, 0, 0}, {6, 0, 10}}, 12);
+  std::array<Segment, 2> storage{};
+  Bounded<Segment> segs(storage);
+  const auto stats = split_and_merge(zigzag, SplitMergeParams{0.1}, segs);
+  REQUIRE(stats.has_value());
+  CHECK(segs.size() == 2);
+  CHECK(stats->splits_refused >= 1);
+  CHECK(segs.dropped() == stats->splits_refused);
+}
+
+TEST_CASE("split-and-merge rejects bad arguments") {
+  const auto pts = polyline({{0, 0, 0}, {1, 0, 0}}, 4);
+  std::array<Segment, 4> storage{};
+  Bounded<Segment> segs(storage);
+  CHECK(split_and_merge(pts, SplitMergeParams{0.0}, segs).error() == Error::invalid_argument);
+  CHECK(split_and_merge(pts, SplitMergeParams{std::numeric_limits<double>::infinity()}, segs)
+            .error() == Error::invalid_argument);
+  Bounded<Segment> none(std::span<Segment>(storage).first(0));
+  CHECK(split_and_merge(pts, SplitMergeParams{0.1}, none).error() == Error::invalid_argument);
+  auto bad = pts;
+  bad[2].y() = std::numeric_limits<double>::infinity();
+  CHECK(split_and_merge(bad, SplitMergeParams{0.1}, segs).error() == Error::numeric_failure);
+}

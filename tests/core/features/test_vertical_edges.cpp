@@ -1,0 +1,215 @@
+// Tests of vertical-edge selection (2.3.4) on synthetic matched contours.
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "marvel/core/features/vertical_edges.hpp"
+#include "synthetic.hpp"
+#include "thesis_rig.hpp"
+
+using namespace marvel::core;
+using namespace marvel::core::features;
+using marvel::test::append_edge;
+using marvel::test::mm;
+using marvel::test::thesis_rig;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Scratch {
+  std::array<Eigen::Vector3d, 1024> points{};
+  std::array<Segment, 64> segments{};
+  VerticalEdgeScratch view() { return {points, segments}; }
+};
+
+struct Run {
+  VerticalEdgeStats stats;
+  std::vector<VerticalEdge> edges;
+};
+
+Run run(const std::vector<MatchedEdgel>& edgels, const VerticalEdgeParams& params = {},
+        std::size_t capacity = 64) {
+  static Scratch scratch;
+  std::vector<VerticalEdge> storage(capacity);
+  Bounded<VerticalEdge> out(storage);
+  const auto stats = extract_vertical_edges(edgels, thesis_rig(), params, scratch.view(), out);
+  REQUIRE(stats.has_value());
+  return {*stats, std::vector<VerticalEdge>(out.begin(), out.end())};
+}
+
+// An edge of `length_ft` through (x_mm, y_mm) starting at z0, tilted `tilt_deg` in the x-z plane.
+void edge(std::vector<MatchedEdgel>& e, std::uint32_t contour, double x_mm, double y_mm,
+          double z0_mm, double length_ft, double tilt_deg = 0.0,
+          marvel::test::EdgelNoise noise = {}) {
+  const double len = mm(length_ft);
+  const double t = tilt_deg * kPi / 180.0;
+  append_edge(thesis_rig(), {x_mm, y_mm, z0_mm},
+              {x_mm + len * std::sin(t), y_mm, z0_mm + len * std::cos(t)}, contour, e, noise);
+}
+
+}  // namespace
+
+TEST_CASE("a vertical pole seen from 10 ft is kept with its 3-D end points") {
+  std::vector<MatchedEdgel> e;
+  edge(e, 7, 300.0, mm(10.0), 100.0, 5.0);
+  const Run r = run(e);
+  REQUIRE(r.edges.size() == 1);
+  const VerticalEdge& v = r.edges[0];
+  CHECK(v.contour == 7);
+  CHECK(v.tilt_deg < 0.5);
+  CHECK(v.support == e.size());
+  CHECK(v.midpoint.x_mm == Approx(300.0).margin(1.0));
+  CHECK(v.midpoint.y_mm == Approx(mm(10.0)).margin(1.0));
+  // The ends lie within a row (about 3.6 mm at 10 ft) of the true ends.
+  CHECK(v.bottom.z_mm == Approx(100.0).margin(5.0));
+  CHECK(v.top.z_mm == Approx(100.0 + mm(5.0)).margin(5.0));
+  CHECK(v.bottom.z_mm < v.top.z_mm);
+  CHECK(v.uncertainty.min.y_mm < v.midpoint.y_mm);
+  CHECK(v.uncertainty.max.y_mm > v.midpoint.y_mm);
+  CHECK(r.stats.edges == 1);
+}
+
+TEST_CASE("a pole with disparities quantised to whole pixels is still found and bounded") {
+  std::vector<MatchedEdgel> e;
+  edge(e, 1, -400.0, mm(10.0), 0.0, 6.0, 0.0, {.disparity_step_px = 1.0});
+  const Run r = run(e);
+  REQUIRE(r.edges.size() == 1);
+  const VerticalEdge& v = r.edges[0];
+  CHECK(v.tilt_deg < 5.0);
+  // The true midpoint is inside the discretisation bounds of the measured one.
+  CHECK(v.uncertainty.min.y_mm <= mm(10.0));
+  CHECK(v.uncertainty.max.y_mm >= mm(10.0));
+}
+
+TEST_CASE("tilt: 20 degrees from vertical is kept, 30 degrees is rejected") {
+  std::vector<MatchedEdgel> e;
+  edge(e, 1, 0.0, mm(10.0), 200.0, 4.0, 20.0);
+  edge(e, 2, -900.0, mm(10.0), 200.0, 4.0, 30.0);
+  const Run r = run(e);
+  REQUIRE(r.edges.size() == 1);
+  CHECK(r.edges[0].contour == 1);
+  CHECK(r.edges[0].tilt_deg == Approx(20.0).margin(0.5));
+  CHECK(r.stats.rejected_tilt == 1);
+}
+
+TEST_CASE("length: 2.5 ft is kept, 1.5 ft is rejected") {
+  std::vector<MatchedEdgel> e;
+  edge(e, 1, 0.0, mm(10.0), 200.0, 2.5);
+  edge(e, 2, 600.0, mm(10.0), 200.0, 1.5);
+  const Run r = run(e);
+  REQUIRE(r.edges.size() == 1);
+  CHECK(r.edges[0].contour == 1);
+  CHECK(r.stats.rejected_short == 1);
+}
+
+TEST_CASE("reflections below the floor and ceiling features are rejected") {
+  std::vector<MatchedEdgel> e;
+  edge(e, 1, 0.0, mm(12.0), 0.0, 4.0);         // kept
+  edge(e, 2, 500.0, mm(12.0), -mm(4.0), 4.0);  // reflection of a 4 ft edge in the floor
+  edge(e, 3, -500.0, mm(20.0), mm(7.0), 2.5);  // 7 to 9.5 ft: at the ceiling
+  const Run r = run(e);
+  REQUIRE(r.edges.size() == 1);
+  CHECK(r.edges[0].contour == 1);
+  CHECK(r.stats.rejected_below_floor == 1);
+  CHECK(r.stats.rejected_ceiling == 1);
+  // A higher ceiling parameter keeps the high edge.
+  VerticalEdgeParams high;
+  high.ceiling_height_mm = mm(9.0);
+  CHECK(run(e, high).edges.size() == 2);
+}
+
+TEST_CASE("an L-shaped contour keeps its vertical leg only") {
+  std::vector<MatchedEdgel> e;
+  marvel::test::append_corner(thesis_rig(), {-1200.0, mm(10.0), 300.0}, {0.0, mm(10.0), 300.0},
+                              {0.0, mm(10.0), 300.0 + mm(4.0)}, 4, e);
+  const Run r = run(e);
+  REQUIRE(r.edges.size() == 1);
+  CHECK(r.edges[0].bottom.z_mm == Approx(300.0).margin(10.0));
+  CHECK(r.edges[0].midpoint.x_mm == Approx(0.0).margin(5.0));
+  CHECK(r.stats.segments == 2);
+  CHECK(r.stats.rejected_tilt == 1);
+}
+
+TEST_CASE("non-finite and non-positive disparities are ignored and counted") {
+  std::vector<MatchedEdgel> e;
+  edge(e, 1, 0.0, mm(10.0), 200.0, 4.0);
+  e[5].disparity_px = std::numeric_limits<float>::quiet_NaN();
+  e[9].x_left_px = std::numeric_limits<float>::infinity();
+  e[12].disparity_px = -2.0f;
+  e[20].disparity_px = 0.0f;
+  const Run r = run(e);
+  REQUIRE(r.edges.size() == 1);
+  CHECK(r.stats.edgels_invalid == 4);
+  CHECK(r.edges[0].support == e.size() - 4);
+  // A contour of nothing but NaNs gives nothing and no error.
+  std::vector<MatchedEdgel> all_bad(30);
+  for (auto& m : all_bad) m.disparity_px = std::numeric_limits<float>::quiet_NaN();
+  const Run r2 = run(all_bad);
+  CHECK(r2.edges.empty());
+  CHECK(r2.stats.edgels_invalid == 30);
+}
+
+TEST_CASE("more edges than capacity are counted, not written past the end") {
+  std::vector<MatchedEdgel> e;
+  for (std::uint32_t i = 0; i < 20; ++i) edge(e, i, -1500.0 + 150.0 * i, mm(10.0), 0.0, 3.0);
+  std::vector<VerticalEdge> storage(6);
+  Bounded<VerticalEdge> out(std::span<VerticalEdge>(storage).first(5));
+  static Scratch scratch;
+  const auto stats = extract_vertical_edges(e, thesis_rig(), {}, scratch.view(), out);
+  REQUIRE(stats.has_value());
+  CHECK(stats->edges == 20);
+  CHECK(out.size() == 5);
+  CHECK(out.dropped() == 15);
+  CHECK(storage[5].support == 0);  // untouched
+}
+
+TEST_CASE("a contour longer than the scratch is cut and the cut is counted") {
+  std::vector<MatchedEdgel> e;
+  edge(e, 1, 0.0, mm(10.0), mm(1.0), 6.0);  // 190 rows; the first 100 span 3 ft
+  REQUIRE(e.size() > 150);
+  std::array<Eigen::Vector3d, 100> points{};
+  std::array<Segment, 8> segments{};
+  std::vector<VerticalEdge> storage(4);
+  Bounded<VerticalEdge> out(storage);
+  const auto stats =
+      extract_vertical_edges(e, thesis_rig(), {}, VerticalEdgeScratch{points, segments}, out);
+  REQUIRE(stats.has_value());
+  CHECK(stats->edgels_dropped == e.size() - 100);
+  REQUIRE(out.size() == 1);
+  CHECK(out[0].support == 100);
+  CHECK(out[0].length_mm == Approx(99.0 / 190.0 * mm(6.0)).epsilon(0.03));
+}
+
+TEST_CASE("bad parameters and an unusable rig are errors") {
+  std::vector<MatchedEdgel> e;
+  edge(e, 1, 0.0, mm(10.0), 0.0, 3.0);
+  static Scratch scratch;
+  std::vector<VerticalEdge> storage(4);
+  Bounded<VerticalEdge> out(storage);
+  VerticalEdgeParams p;
+  p.max_tilt_deg = std::numeric_limits<double>::quiet_NaN();
+  CHECK(extract_vertical_edges(e, thesis_rig(), p, scratch.view(), out).error() ==
+        Error::invalid_argument);
+  StereoRig rig = thesis_rig();
+  rig.baseline_mm = -1.0;
+  CHECK(extract_vertical_edges(e, rig, {}, scratch.view(), out).error() == Error::invalid_argument);
+  CHECK(extract_vertical_edges(e, thesis_rig(), {}, VerticalEdgeScratch{}, out).error() ==
+        Error::invalid_argument);
+}
+
+TEST_CASE("the edge's sign is the contour's first non-horizontal sign") {
+  std::vector<MatchedEdgel> e;
+  edge(e, 1, 0.0, mm(10.0), 200.0, 4.0);
+  for (auto& m : e) m.sign = EdgeSign::negative;
+  for (int i = 0; i < 3; ++i) {
+    e[static_cast<std::size_t>(i)].sign = EdgeSign::horizontal;
+    e[static_cast<std::size_t>(i)].interpolated = true;
+  }
+  const Run r = run(e);
+  REQUIRE(r.edges.size() == 1);
+  CHECK(r.edges[0].sign == EdgeSign::negative);
+}

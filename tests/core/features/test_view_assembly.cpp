@@ -1,0 +1,418 @@
+// Tests of 360-degree assembly (2.3.5): rotation, interval matching, an 8-view allocation check.
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "alloc_guard_catch.hpp"
+#include "marvel/core/features/view_assembly.hpp"
+#include "marvel/core/features/workspace.hpp"
+#include "synthetic.hpp"
+#include "thesis_rig.hpp"
+
+using namespace marvel::core;
+using namespace marvel::core::features;
+using marvel::test::mm;
+using marvel::test::thesis_rig;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+struct Pole {
+  double x_mm, y_mm;  // floor position, first view's frame
+  EdgeSign sign;
+};
+
+// Matched edgels of every pole visible from a view with heading `heading_deg`, clipped to the
+// image (rows and columns), one contour per pole.
+std::vector<MatchedEdgel> view_edgels(const StereoRig& rig, const std::vector<Pole>& poles,
+                                      double heading_deg) {
+  std::vector<MatchedEdgel> out;
+  std::uint32_t contour = 0;
+  for (const Pole& p : poles) {
+    const RobotPoint base = rotate_about_z({p.x_mm, p.y_mm, 0.0}, -heading_deg);
+    if (base.y_mm < 300.0) continue;
+    std::vector<MatchedEdgel> e;
+    marvel::test::append_edge(rig, base, {base.x_mm, base.y_mm, mm(8.0)}, contour, e, {}, p.sign);
+    for (const MatchedEdgel& m : e) {
+      if (m.y_px >= 0 && m.y_px < rig.image.height && m.x_left_px >= 0.0f &&
+          m.x_left_px < static_cast<float>(rig.image.width)) {
+        out.push_back(m);
+      }
+    }
+    ++contour;
+  }
+  return out;
+}
+
+std::vector<Pole> random_room(std::uint32_t seed, int n, double min_ft, double max_ft) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> az(-180.0, 180.0);
+  std::uniform_real_distribution<double> range(min_ft, max_ft);
+  std::vector<Pole> poles;
+  for (int i = 0; i < n; ++i) {
+    const double a = az(rng) * kDeg;
+    const double r = mm(range(rng));
+    poles.push_back({-r * std::sin(a), r * std::cos(a),
+                     (rng() & 1u) != 0 ? EdgeSign::positive : EdgeSign::negative});
+  }
+  return poles;
+}
+
+// Image edges of a set of feature azimuths (degrees CCW from the first view) seen with heading
+// theta: bearing = theta - azimuth, column = cx + f/w tan(bearing); only the visible ones.
+struct Feature {
+  double azimuth_deg;
+  EdgeSign sign;
+};
+
+std::vector<ImageEdge> image_of(const StereoRig& rig, const std::vector<Feature>& features,
+                                double heading_deg) {
+  std::vector<ImageEdge> out;
+  for (const Feature& f : features) {
+    const double bearing = heading_deg - f.azimuth_deg;
+    if (std::abs(bearing) > 27.0) continue;
+    const double col =
+        rig.left_centre.x_px + rig.focal_length_mm / rig.pixel_width_mm * std::tan(bearing * kDeg);
+    if (col >= 0.0 && col < rig.image.width) out.push_back({col, f.sign});
+  }
+  return out;
+}
+
+struct MatchScratch {
+  std::array<SignedBearing, 256> previous{};
+  std::array<SignedBearing, 256> current{};
+  std::array<IntervalCandidate, 4096> candidates{};
+  IntervalMatchScratch view() { return {previous, current, candidates}; }
+};
+
+}  // namespace
+
+TEST_CASE("rotate_about_z: counter-clockwise, a quarter turn maps forward to left") {
+  const RobotPoint p = rotate_about_z({0.0, 1000.0, 5.0}, 90.0);
+  CHECK(p.x_mm == Approx(-1000.0));
+  CHECK(p.y_mm == Approx(0.0).margin(1e-9));
+  CHECK(p.z_mm == 5.0);
+  const RobotPoint q = rotate_about_z(rotate_about_z({123.0, 456.0, 7.0}, 33.0), -33.0);
+  CHECK(q.x_mm == Approx(123.0));
+  CHECK(q.y_mm == Approx(456.0));
+}
+
+TEST_CASE("a pole seen in views at 0, 45 and 90 degrees lands at the same room point") {
+  // A wide-angle variant of the rig (3 mm lenses, about 100 degrees field of view) so that one
+  // pole is in all three views.
+  StereoRig rig = thesis_rig();
+  rig.focal_length_mm = 3.0;
+  const RobotPoint room{-mm(4.0), mm(6.0), 0.0};  // 33.7 deg left of the first view's forward
+  static std::array<Eigen::Vector3d, 1024> points{};
+  static std::array<Segment, 64> segments{};
+  std::vector<VerticalEdge> data(8);
+  Bounded<VerticalEdge> data_set(data);
+  for (double heading : {0.0, 45.0, 90.0}) {
+    CAPTURE(heading);
+    const RobotPoint seen = rotate_about_z(room, -heading);
+    REQUIRE(seen.y_mm > 0.0);
+    std::vector<MatchedEdgel> e;
+    marvel::test::append_edge(rig, {seen.x_mm, seen.y_mm, mm(1.0)}, {seen.x_mm, seen.y_mm, mm(6.0)},
+                              1, e);
+    std::array<VerticalEdge, 2> view_storage{};
+    Bounded<VerticalEdge> view(view_storage);
+    REQUIRE(extract_vertical_edges(e, rig, {}, {points, segments}, view).has_value());
+    REQUIRE(view.size() == 1);
+    // In its own view the pole is not at the room point (except at heading 0).
+    if (heading != 0.0) CHECK(std::abs(view[0].midpoint.x_mm - room.x_mm) > 500.0);
+    REQUIRE(add_view_to_data_set(view.items(), heading, static_cast<std::uint16_t>(heading / 45),
+                                 data_set)
+                .value() == 1);
+  }
+  REQUIRE(data_set.size() == 3);
+  for (const VerticalEdge& v : data_set) {
+    CAPTURE(v.view);
+    CHECK(v.midpoint.x_mm == Approx(room.x_mm).margin(2.0));
+    CHECK(v.midpoint.y_mm == Approx(room.y_mm).margin(2.0));
+    CHECK(v.bottom.x_mm == Approx(room.x_mm).margin(2.0));
+    CHECK(v.top.y_mm == Approx(room.y_mm).margin(2.0));
+    // The rotated bounds still contain the point.
+    CHECK(v.uncertainty.min.x_mm <= v.midpoint.x_mm);
+    CHECK(v.uncertainty.max.x_mm >= v.midpoint.x_mm);
+    CHECK(v.uncertainty.min.y_mm <= v.midpoint.y_mm);
+    CHECK(v.uncertainty.max.y_mm >= v.midpoint.y_mm);
+  }
+  CHECK(data_set[2].view == 2);
+  CHECK(
+      add_view_to_data_set(data_set.items(), std::numeric_limits<double>::quiet_NaN(), 0, data_set)
+          .error() == Error::invalid_argument);
+}
+
+namespace {
+
+// One interval-matching trial: a room of 240 features at random azimuths; the previous view at
+// heading 0, the current one at `true_rotation`; each image loses `missing` of its features and
+// gains `extra` random ones; columns get Gaussian noise of `noise_px`.
+struct Trial {
+  bool found = false;
+  double error_deg = std::numeric_limits<double>::infinity();
+  int common = 0;  // features left in both images
+  ViewRotation rotation;
+};
+
+Trial trial(std::uint32_t seed, double true_rotation, double odometry, double missing, double extra,
+            double noise_px) {
+  const StereoRig rig = thesis_rig();
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> az(-180.0, 180.0);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> noise(0.0, noise_px > 0.0 ? noise_px : 1.0);
+  std::vector<Feature> room;
+  for (int i = 0; i < 240; ++i) {
+    room.push_back({az(rng), (rng() & 1u) != 0 ? EdgeSign::positive : EdgeSign::negative});
+  }
+  std::vector<std::uint8_t> in_previous(room.size(), 0);
+  std::vector<std::uint8_t> in_current(room.size(), 0);
+  const auto degrade = [&](double heading, std::vector<std::uint8_t>& seen) {
+    std::vector<ImageEdge> kept;
+    std::size_t visible = 0;
+    for (std::size_t i = 0; i < room.size(); ++i) {
+      const auto one = image_of(rig, {room[i]}, heading);
+      if (one.empty()) continue;
+      ++visible;
+      if (unit(rng) < missing) continue;
+      kept.push_back(one[0]);
+      seen[i] = 1;
+    }
+    const auto n_extra =
+        static_cast<std::size_t>(std::lround(extra * static_cast<double>(visible)));
+    for (std::size_t i = 0; i < n_extra; ++i) {
+      kept.push_back({unit(rng) * rig.image.width,
+                      (rng() & 1u) != 0 ? EdgeSign::positive : EdgeSign::negative});
+    }
+    if (noise_px > 0.0) {
+      for (ImageEdge& e : kept) e.column_px += noise(rng);
+    }
+    return kept;
+  };
+  const auto previous = degrade(0.0, in_previous);
+  const auto current = degrade(true_rotation, in_current);
+  Trial t;
+  for (std::size_t i = 0; i < room.size(); ++i) t.common += in_previous[i] & in_current[i];
+  static MatchScratch scratch;
+  const auto r = measure_view_rotation(previous, current, rig, odometry, {}, scratch.view());
+  t.found = r.has_value();
+  if (r) {
+    t.rotation = *r;
+    t.error_deg = std::abs(r->rotation_deg - true_rotation);
+  }
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("interval matching recovers a known rotation without noise") {
+  const Trial t = trial(1, 21.37, 20.0, 0.0, 0.0, 0.0);
+  REQUIRE(t.found);
+  CHECK(t.error_deg < 1e-6);
+  CHECK(t.rotation.matched_edges == static_cast<std::uint32_t>(t.common));
+  CHECK(t.rotation.confidence > 0.8);
+  CHECK(t.rotation.residual_rms_deg < 1e-6);
+  for (std::uint32_t seed = 2; seed < 40; ++seed) {
+    CAPTURE(seed);
+    const double truth = 20.0 + 6.0 * (seed % 7) / 7.0 - 3.0;  // slip of -3..+2.1 deg
+    const Trial s = trial(seed, truth, 20.0, 0.0, 0.0, 0.0);
+    CHECK(s.found);
+    CHECK(s.error_deg < 0.1);
+  }
+}
+
+// Over many random rooms: whenever at least `min_common` features survive in both images the
+// rotation must be found within `limit_deg`; with fewer it may be refused but never wrong.
+void robustness(std::uint32_t first_seed, int trials, double missing, double extra, double noise_px,
+                double limit_deg, int& found, double& worst_deg) {
+  found = 0;
+  worst_deg = 0.0;
+  for (std::uint32_t seed = first_seed; seed < first_seed + static_cast<std::uint32_t>(trials);
+       ++seed) {
+    const double truth = 20.0 + 0.1 * (seed % 40) - 2.0;
+    const Trial t = trial(seed, truth, 20.0, missing, extra, noise_px);
+    CAPTURE(seed, t.common, t.found, t.error_deg, t.rotation.matched_edges);
+    if (t.common >= 4) CHECK(t.found);
+    if (t.found) {
+      ++found;
+      CHECK(t.error_deg <= limit_deg);
+      if (t.error_deg > worst_deg) worst_deg = t.error_deg;
+    }
+  }
+}
+
+TEST_CASE("interval matching is robust to 30% missing and 30% extra edges") {
+  int found = 0;
+  double worst = 0.0;
+  robustness(100, 60, 0.3, 0.3, 0.0, 0.1, found, worst);
+  CHECK(found >= 55);
+  CHECK(worst < 0.01);
+}
+
+TEST_CASE("interval matching with 0.5 px column noise is within 0.5 degrees") {
+  int found = 0;
+  double worst = 0.0;
+  robustness(200, 60, 0.0, 0.0, 0.5, 0.5, found, worst);
+  CHECK(found == 60);
+  CHECK(worst < 0.25);
+  // Noise and missing/extra edges together.
+  robustness(300, 60, 0.3, 0.3, 0.5, 0.5, found, worst);
+  CHECK(found >= 55);
+}
+
+TEST_CASE("interval matching reports not_found instead of guessing") {
+  const StereoRig rig = thesis_rig();
+  static MatchScratch scratch;
+  const std::vector<ImageEdge> prev{{40, EdgeSign::positive},
+                                    {90, EdgeSign::negative},
+                                    {150, EdgeSign::positive},
+                                    {200, EdgeSign::negative}};
+  // Nothing in the current image.
+  CHECK(measure_view_rotation(prev, {}, rig, 20.0, {}, scratch.view()).error() == Error::not_found);
+  // The same edges with every sign flipped cannot match when signs are used.
+  std::vector<ImageEdge> flipped = prev;
+  for (ImageEdge& e : flipped) {
+    e.sign = e.sign == EdgeSign::positive ? EdgeSign::negative : EdgeSign::positive;
+  }
+  CHECK(measure_view_rotation(prev, flipped, rig, 0.0, {}, scratch.view()).error() ==
+        Error::not_found);
+  IntervalMatchParams unsigned_match;
+  unsigned_match.match_signs = false;
+  const auto r = measure_view_rotation(prev, flipped, rig, 0.0, unsigned_match, scratch.view());
+  REQUIRE(r.has_value());
+  CHECK(r->rotation_deg == Approx(0.0).margin(1e-9));
+  // NaN columns are ignored and counted; a NaN odometry is an argument error.
+  std::vector<ImageEdge> with_nan = prev;
+  with_nan.push_back({std::numeric_limits<double>::quiet_NaN(), EdgeSign::positive});
+  const auto r2 = measure_view_rotation(with_nan, prev, rig, 0.0, {}, scratch.view());
+  REQUIRE(r2.has_value());
+  CHECK(r2->edges_invalid == 1);
+  CHECK(r2->matched_edges == 4);
+  CHECK(measure_view_rotation(prev, prev, rig, std::numeric_limits<double>::infinity(), {},
+                              scratch.view())
+            .error() == Error::invalid_argument);
+}
+
+TEST_CASE("interval matching counts edges and candidates beyond its scratch") {
+  const StereoRig rig = thesis_rig();
+  std::vector<ImageEdge> many;
+  for (int i = 0; i < 40; ++i) many.push_back({7.0 * i + 0.3 * (i % 3), EdgeSign::positive});
+  std::array<SignedBearing, 16> a{};
+  std::array<SignedBearing, 16> b{};
+  std::array<IntervalCandidate, 32> c{};
+  const auto r = measure_view_rotation(many, many, rig, 0.0, {}, {a, b, c});
+  REQUIRE(r.has_value());
+  CHECK(r->edges_dropped == 48);
+  CHECK(r->candidates + r->candidates_dropped > 32);
+  CHECK(r->candidates == 32);
+  CHECK(r->rotation_deg == Approx(0.0).margin(1e-9));
+}
+
+TEST_CASE("18 views at 20 degrees with wheel slip: measured rotations put poles in one place") {
+  const StereoRig rig = thesis_rig();
+  const std::vector<Pole> room = random_room(7, 70, 6.0, 25.0);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> slip(-3.0, 3.0);
+  static FeaturesWorkspace<profiles::thesis_288x227> ws;
+  ws.data_set_edges.reset();
+  double true_heading = 0.0;
+  double heading = 0.0;
+  int measured = 0;
+  for (std::uint16_t k = 0; k < 18; ++k) {
+    if (k > 0) true_heading += 20.0 + slip(rng);
+    const auto edgels = view_edgels(rig, room, true_heading);
+    ws.view_edges.reset();
+    REQUIRE(extract_vertical_edges(edgels, rig, {}, ws.vertical_edge_scratch(), ws.view_edges)
+                .has_value());
+    ws.current_image_edges.reset();
+    image_edges_of(ws.view_edges.items(), ws.current_image_edges);
+    if (k > 0) {
+      const auto r =
+          measure_view_rotation(ws.previous_image_edges.items(), ws.current_image_edges.items(),
+                                rig, 20.0, {}, ws.interval_match_scratch());
+      if (r) {
+        ++measured;
+        heading += r->rotation_deg;
+      } else {
+        heading += 20.0;  // odometry
+      }
+    }
+    CAPTURE(k, true_heading, heading);
+    REQUIRE(std::abs(heading - true_heading) < 0.05);
+    REQUIRE(add_view_to_data_set(ws.view_edges.items(), heading, k, ws.data_set_edges));
+    ws.previous_image_edges = ws.current_image_edges;
+  }
+  CHECK(measured == 17);
+  // Every assembled edge is within 3 in of a pole of the room.
+  for (const VerticalEdge& v : ws.data_set_edges) {
+    double best = 1e18;
+    for (const Pole& p : room)
+      best = std::min(best, std::hypot(v.midpoint.x_mm - p.x_mm, v.midpoint.y_mm - p.y_mm));
+    CHECK(best < 76.2);
+  }
+  CHECK(ws.data_set_edges.size() > room.size());  // poles seen in overlapping views
+  CHECK(ws.data_set_edges.dropped() == 0);
+}
+
+TEST_CASE("a full 8-view assembly down to the data set allocates nothing") {
+  const StereoRig rig = thesis_rig();
+  const std::vector<Pole> room = random_room(3, 40, 5.0, 22.0);
+  std::vector<std::vector<MatchedEdgel>> views;
+  for (int k = 0; k < 8; ++k) views.push_back(view_edgels(rig, room, 45.0 * k));
+  static FeaturesWorkspace<profiles::thesis_288x227> ws;
+  std::array<bool, 8> ok{};
+  std::array<double, 8> headings{};
+  std::uint32_t extracted = 0;
+  Result<FloorGridStats> grid = std::unexpected(Error::empty_input);
+
+  MARVEL_REQUIRE_NO_ALLOCATIONS({
+    ws.data_set_edges.reset();
+    ws.previous_image_edges.reset();
+    double heading = 0.0;
+    for (std::size_t k = 0; k < views.size(); ++k) {
+      ws.view_edges.reset();
+      const auto stats = extract_vertical_edges(views[k], rig, VerticalEdgeParams{},
+                                                ws.vertical_edge_scratch(), ws.view_edges);
+      ok[k] = stats.has_value();
+      if (stats) extracted += stats->edges;
+      ws.current_image_edges.reset();
+      image_edges_of(ws.view_edges.items(), ws.current_image_edges);
+      if (k > 0) {
+        // A turntable: 45 deg steps; the matcher refines them when the 10 deg overlap suffices.
+        const auto r =
+            measure_view_rotation(ws.previous_image_edges.items(), ws.current_image_edges.items(),
+                                  rig, 45.0, IntervalMatchParams{}, ws.interval_match_scratch());
+        heading += r ? r->rotation_deg : 45.0;
+      }
+      headings[k] = heading;
+      ok[k] = ok[k] && add_view_to_data_set(ws.view_edges.items(), heading,
+                                            static_cast<std::uint16_t>(k), ws.data_set_edges)
+                           .has_value();
+      ws.previous_image_edges = ws.current_image_edges;
+    }
+    FloorGridParams grid_params;
+    grid_params.spread_uncertain_features = true;
+    grid = build_floor_data_set(ws.data_set_edges.items(), grid_params, ws.grid_cells, ws.data_set);
+  });
+
+  for (std::size_t k = 0; k < 8; ++k) {
+    CAPTURE(k);
+    CHECK(ok[k]);
+    CHECK(headings[k] == Approx(45.0 * static_cast<double>(k)).margin(0.05));
+  }
+  REQUIRE(grid.has_value());
+  CHECK(extracted > 30);
+  CHECK(grid->features == ws.data_set_edges.size());
+  CHECK(ws.data_set.size() > 20);
+  CHECK(ws.data_set.dropped() == 0);
+  double total = 0.0;
+  for (const DataPoint& d : ws.data_set) total += d.weight;
+  CHECK(total > 20.0);
+}
