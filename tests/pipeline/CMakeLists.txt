@@ -1,0 +1,5 @@
+# tests/pipeline: end-to-end accuracy of stereo -> vertical edges -> floor data on rendered scenes.
+marvel_test(test_pipeline
+  SOURCES test_pipeline.cpp
+  DEPS marvel_world marvel_core marvel_alloc_guard
+  LABELS integration)
