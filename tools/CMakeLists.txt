@@ -1,2 +1,3 @@
 # tools: host programs (render, stereo, eval, calibrate, console).
 add_subdirectory(render)
+add_subdirectory(stereo)

@@ -21,3 +21,4 @@ add_dependencies(test_marvel_render marvel-render)
 add_test(NAME "marvel-render: tour renders and reads back" COMMAND test_marvel_render "[.tour]")
 set_tests_properties("marvel-render: tour renders and reads back" PROPERTIES
   LABELS integration TIMEOUT 600 SKIP_RETURN_CODE 77)
+add_subdirectory(stereo)

@@ -5,7 +5,7 @@ set -euo pipefail
 packages=(
   cmake g++ make pkg-config ninja-build clang-format clang-tidy-19 binutils
   libeigen3-dev catch2 libboost-dev libtomlplusplus-dev libcli11-dev libpng-dev
-  libgpiod-dev linux-libc-dev libbenchmark-dev
+  libgpiod-dev linux-libc-dev libbenchmark-dev libopencv-dev
 )
 
 missing=()
