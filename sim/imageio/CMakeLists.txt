@@ -3,6 +3,7 @@
 marvel_library(marvel_imageio
   SOURCES
     src/codec.cpp
+    src/draw.cpp
     src/error.cpp
     src/pgm.cpp
     src/png.cpp

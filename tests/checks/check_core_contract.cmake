@@ -14,8 +14,8 @@ set(forbidden_headers
   filesystem string vector list deque map set unordered_map unordered_set forward_list
   memory memory_resource functional any regex locale stdexcept exception typeinfo
   cstdlib stdlib.h malloc.h)
-file(GLOB_RECURSE core_files "${SOURCE_DIR}/core/*.hpp" "${SOURCE_DIR}/core/*.cpp"
-     "${SOURCE_DIR}/core/*.h")
+include("${CMAKE_CURRENT_LIST_DIR}/project_files.cmake")
+marvel_project_files(core_files "${SOURCE_DIR}" "core/*.hpp" "core/*.cpp" "core/*.h")
 list(LENGTH core_files n_files)
 if(n_files EQUAL 0)
   string(APPEND failures "no core sources found under ${SOURCE_DIR}/core\n")

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "marvel/imageio/draw.hpp"
 #include "marvel/imageio/read.hpp"
 #include "marvel/imageio/write.hpp"
 #include "png_builder.hpp"
@@ -483,4 +484,24 @@ TEST_CASE("read into: a file is read into the scratch and decoded; errors name t
   const auto wrong = read_image_u8_into(dir / "a.pgm", small.view(), {}, scratch);
   REQUIRE_FALSE(wrong);
   CHECK(wrong.error().code == ImageIoErrorCode::size_mismatch);
+}
+
+TEST_CASE("draw_text draws the 3x5 glyphs clipped to the picture") {
+  using marvel::imageio::ImageRgb8;
+  using marvel::imageio::Rgb8;
+  ImageRgb8 img(8, 6, Rgb8{0, 0, 0});
+  marvel::imageio::draw_text(img, 0, 0, "1-", 1, Rgb8{255, 255, 255});
+  // "1" is rows 010, 110, 010, 010, 111; "-" starts 4 columns on with its bar on row 2.
+  const char* expected[6] = {".#......", "##......", ".#..###.",
+                             ".#......", "###.....", "........"};
+  for (int y = 0; y < 6; ++y) {
+    for (int x = 0; x < 8; ++x) {
+      INFO("pixel " << x << "," << y);
+      CHECK((img(x, y).r == 255) == (expected[y][x] == '#'));
+    }
+  }
+  CHECK(marvel::imageio::text_width("1-", 1) == 7);
+  CHECK(marvel::imageio::text_width("", 3) == 0);
+  marvel::imageio::draw_text(img, 6, 4, "8", 3, Rgb8{1, 2, 3});  // clipped, must not overrun
+  CHECK(img(7, 5).r == 1);
 }

@@ -22,3 +22,7 @@ marvel_test(test_alloc_guard
   SOURCES test_alloc_guard.cpp
   DEPS marvel_alloc_guard Threads::Threads
   LABELS unit)
+
+# marvel_run_program: header-only helper that runs a built program and captures its output.
+add_library(marvel_run_program INTERFACE)
+target_include_directories(marvel_run_program INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")

@@ -8,7 +8,7 @@ target_include_directories(test_render_tool PRIVATE "${PROJECT_SOURCE_DIR}/tests
 
 marvel_test(test_marvel_render
   SOURCES test_marvel_render.cpp
-  DEPS marvel_sequence marvel_imageio
+  DEPS marvel_sequence marvel_imageio marvel_run_program
   LABELS integration)
 target_include_directories(test_marvel_render PRIVATE "${PROJECT_SOURCE_DIR}/tests/sim")
 target_compile_definitions(test_marvel_render PRIVATE

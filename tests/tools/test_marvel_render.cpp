@@ -1,8 +1,6 @@
 // Integration tests of the built marvel-render program: sequences, determinism, errors, plans.
 #include <catch2/catch.hpp>
 
-#include <sys/wait.h>
-
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +15,7 @@
 #include "marvel/imageio/read.hpp"
 #include "marvel/sim/sequence/pfm.hpp"
 #include "marvel/sim/sequence/sequence_reader.hpp"
+#include "run_program.hpp"
 #include "temp_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -28,43 +27,10 @@ namespace {
 const fs::path kScenes = fs::path(MARVEL_SOURCE_DIR) / "sim" / "scenes";
 const fs::path kRoom914 = kScenes / "room914.toml";
 
-struct RunResult {
-  int exit_code = -1;
-  std::string output;  ///< stdout and stderr together.
-};
+using marvel::test::RunResult;
 
-/// `arg` in single quotes for the shell.
-void append_quoted(std::string& command, const std::string& arg) {
-  command += '\'';
-  for (const char c : arg) {
-    if (c == '\'') {
-      command.append("'\\''");
-    } else {
-      command += c;
-    }
-  }
-  command += '\'';
-}
-
-/// Runs marvel-render with `args` (stderr is not a terminal, so no progress bar).
 RunResult run(const std::vector<std::string>& args) {
-  std::string command;
-  append_quoted(command, MARVEL_RENDER_EXE);
-  for (const auto& a : args) {
-    command += ' ';
-    append_quoted(command, a);
-  }
-  command.append(" 2>&1 </dev/null");
-  RunResult result;
-  std::FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  std::array<char, 4096> buf{};
-  for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0;) {
-    result.output.append(buf.data(), n);
-  }
-  const int status = ::pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return result;
+  return marvel::test::run_program(MARVEL_RENDER_EXE, args);
 }
 
 /// Every file of a directory (not recursive) by name, with its bytes.

@@ -1,8 +1,6 @@
 // Integration tests of the built marvel-stereo program: eval report, pair pictures, bad inputs.
 #include <catch2/catch.hpp>
 
-#include <sys/wait.h>
-
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +12,7 @@
 
 #include "marvel/imageio/read.hpp"
 #include "marvel/imageio/write.hpp"
+#include "run_program.hpp"
 #include "temp_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -22,41 +21,10 @@ namespace {
 
 const fs::path kMiddlebury = fs::path(MARVEL_SHARED_DATA_DIR) / "stereo" / "middlebury-v2";
 
-struct RunResult {
-  int exit_code = -1;
-  std::string output;  ///< stdout and stderr together.
-};
-
-void append_quoted(std::string& command, const std::string& arg) {
-  command += '\'';
-  for (const char c : arg) {
-    if (c == '\'') {
-      command.append("'\\''");
-    } else {
-      command += c;
-    }
-  }
-  command += '\'';
-}
+using marvel::test::RunResult;
 
 RunResult run(const std::vector<std::string>& args) {
-  std::string command;
-  append_quoted(command, MARVEL_STEREO_EXE);
-  for (const auto& a : args) {
-    command += ' ';
-    append_quoted(command, a);
-  }
-  command.append(" 2>&1 </dev/null");
-  RunResult result;
-  std::FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  std::array<char, 4096> buf{};
-  for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0;) {
-    result.output.append(buf.data(), n);
-  }
-  const int status = ::pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return result;
+  return marvel::test::run_program(MARVEL_STEREO_EXE, args);
 }
 
 /// The markdown row "| scene | method | ... |" split into its cells.

@@ -1,6 +1,8 @@
 // Scanline rasteriser of plan polygons, strokes and circles, and the plan drawn with it.
 #include "marvel/tools/render/plan_raster.hpp"
 
+#include "marvel/imageio/draw.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -20,20 +22,6 @@ constexpr Rgb8 kWindow{0x6a, 0xa7, 0xe0};
 constexpr Rgb8 kDoor{0xa0, 0x70, 0x3c};
 constexpr Rgb8 kChosen{0xd0, 0x20, 0x20};
 constexpr Rgb8 kOther{0x20, 0x50, 0xc0};
-
-/// 3 x 5 digit glyphs, one row per entry, bit 2 = left column.
-constexpr std::array<std::array<std::uint8_t, 5>, 10> kDigits = {{
-    {7, 5, 5, 5, 7},
-    {2, 6, 2, 2, 7},
-    {7, 1, 7, 4, 7},
-    {7, 1, 7, 1, 7},
-    {5, 5, 7, 1, 1},
-    {7, 4, 7, 1, 7},
-    {7, 4, 7, 5, 7},
-    {7, 1, 1, 1, 1},
-    {7, 5, 7, 5, 7},
-    {7, 5, 7, 1, 7},
-}};
 
 Rgb8 mobility_colour(world::Mobility mobility) {
   switch (mobility) {
@@ -160,24 +148,9 @@ void Canvas::fill_circle(Vec2 centre, double radius, Rgb8 colour) {
 }
 
 void Canvas::digits(Vec2 at, int value, int scale, Rgb8 colour) {
-  const std::string text = std::to_string(value < 0 ? -value : value);
-  scale = std::max(1, scale);
-  int cx = static_cast<int>(std::lround(at.x));
-  const int cy = static_cast<int>(std::lround(at.y));
-  for (const char c : text) {
-    const auto& glyph = kDigits[static_cast<std::size_t>(c - '0')];
-    for (int row = 0; row < 5; ++row) {
-      for (int col = 0; col < 3; ++col) {
-        if (((glyph[static_cast<std::size_t>(row)] >> (2 - col)) & 1) == 0) continue;
-        for (int sy = 0; sy < scale; ++sy) {
-          for (int sx = 0; sx < scale; ++sx) {
-            blend(cx + col * scale + sx, cy + row * scale + sy, colour, 1.0);
-          }
-        }
-      }
-    }
-    cx += 4 * scale;
-  }
+  imageio::draw_text(image_, static_cast<int>(std::lround(at.x)),
+                     static_cast<int>(std::lround(at.y)),
+                     std::to_string(value < 0 ? -value : value), scale, colour);
 }
 
 imageio::ImageRgb8 rasterise_plan(const world::Scene& scene, const world::PlanOptions& options) {

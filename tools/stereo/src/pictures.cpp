@@ -7,6 +7,7 @@
 #include <string>
 #include <system_error>
 
+#include "marvel/imageio/draw.hpp"
 #include "marvel/imageio/write.hpp"
 #include "stereo_tool.hpp"
 
@@ -18,52 +19,9 @@ namespace cs = core::stereo;
 using imageio::ImageRgb8;
 using imageio::Rgb8;
 
-/// 3x5 glyphs of "0123456789.-", rows top to bottom, 3 bits each (bit 2 = left column).
-constexpr std::array<std::array<std::uint8_t, 5>, 12> kGlyphs{{
-    {7, 5, 5, 5, 7},
-    {2, 6, 2, 2, 7},
-    {7, 1, 7, 4, 7},
-    {7, 1, 7, 1, 7},
-    {5, 5, 7, 1, 1},
-    {7, 4, 7, 1, 7},
-    {7, 4, 7, 5, 7},
-    {7, 1, 1, 1, 1},
-    {7, 5, 7, 5, 7},
-    {7, 5, 7, 1, 7},
-    {0, 0, 0, 0, 2},
-    {0, 0, 7, 0, 0},
-}};
-
-void put(ImageRgb8& img, int x, int y, Rgb8 c) {
-  if (x >= 0 && y >= 0 && x < img.width() && y < img.height()) img(x, y) = c;
-}
-
-void fill_rect(ImageRgb8& img, int x0, int y0, int w, int h, Rgb8 c) {
-  for (int y = y0; y < y0 + h; ++y)
-    for (int x = x0; x < x0 + w; ++x) put(img, x, y, c);
-}
-
-/// Width of `text` drawn at `scale` (4 columns per glyph).
-int text_width(const std::string& text, int scale) {
-  return static_cast<int>(text.size()) * 4 * scale - scale;
-}
-
-void draw_text(ImageRgb8& img, int x, int y, const std::string& text, int scale, Rgb8 c) {
-  for (const char ch : text) {
-    int g = -1;
-    if (ch >= '0' && ch <= '9') g = ch - '0';
-    if (ch == '.') g = 10;
-    if (ch == '-') g = 11;
-    if (g >= 0) {
-      for (int row = 0; row < 5; ++row)
-        for (int col = 0; col < 3; ++col)
-          if ((kGlyphs[static_cast<std::size_t>(g)][static_cast<std::size_t>(row)] >> (2 - col)) &
-              1)
-            fill_rect(img, x + col * scale, y + row * scale, scale, scale, c);
-    }
-    x += 4 * scale;
-  }
-}
+using imageio::draw_text;
+using imageio::fill_rect;
+using imageio::text_width;
 
 std::string number(float v) {
   std::array<char, 32> buf{};
