@@ -77,8 +77,12 @@ class Bounded {
   [[nodiscard]] constexpr std::uint32_t dropped() const noexcept { return dropped_; }
 
  protected:
-  // Re-points at new storage of the same capacity; used by FixedVector's copy.
-  constexpr void rebind(T* data) noexcept { data_ = data; }
+  // Takes the size and drop count of `other`, whose items are already in this storage; used by
+  // FixedVector's copy (which copies the storage itself).
+  constexpr void copy_counts(const Bounded& other) noexcept {
+    size_ = other.size_;
+    dropped_ = other.dropped_;
+  }
 
  private:
   T* data_;
@@ -106,22 +110,14 @@ class FixedVector : private detail::FixedStorage<T, N>, public Bounded<T> {
   constexpr FixedVector() noexcept : Bounded<T>(std::span<T>(this->storage)) {}
   constexpr FixedVector(const FixedVector& other) noexcept
       : detail::FixedStorage<T, N>(other), Bounded<T>(std::span<T>(this->storage)) {
-    copy_state(other);
+    this->copy_counts(other);
   }
   constexpr FixedVector& operator=(const FixedVector& other) noexcept {
     if (this != &other) {
-      this->storage = other.storage;
-      this->rebind(this->storage.data());
-      copy_state(other);
+      this->storage = other.storage;  // this Bounded already points at this->storage
+      this->copy_counts(other);
     }
     return *this;
-  }
-
- private:
-  constexpr void copy_state(const FixedVector& other) noexcept {
-    this->reset();
-    for (const T& item : other.items()) this->push(item);
-    this->count_dropped(other.dropped());
   }
 };
 
