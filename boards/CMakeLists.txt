@@ -6,16 +6,6 @@ marvel_library(marvel_boards
     src/board_error.cpp
     src/board_loader.cpp
     src/schema.cpp
-  PUBLIC_DEPS marvel_core
-  PRIVATE_DEPS marvel_drivers)
+  PUBLIC_DEPS marvel_core marvel_hal
+  PRIVATE_DEPS marvel_drivers marvel_config)
 
-# Debian's libtomlplusplus-dev ships a CMake package for its shared library (built with
-# exceptions; the loader catches toml::parse_error at its boundary). Without the package, use
-# the headers in header-only mode.
-if(TARGET tomlplusplus::tomlplusplus)
-  target_link_libraries(marvel_boards PRIVATE tomlplusplus::tomlplusplus)
-else()
-  find_path(MARVEL_TOMLPLUSPLUS_INCLUDE_DIR toml++/toml.h REQUIRED)
-  target_include_directories(marvel_boards SYSTEM PRIVATE "${MARVEL_TOMLPLUSPLUS_INCLUDE_DIR}")
-  target_compile_definitions(marvel_boards PRIVATE TOML_HEADER_ONLY=1)
-endif()

@@ -23,6 +23,7 @@
 
 #include "marvel/boards/schema.hpp"
 #include "marvel/drivers/v4l2/v4l2_config.hpp"
+#include "marvel/hal/config/toml_values.hpp"
 
 namespace marvel::boards {
 namespace {
@@ -518,66 +519,15 @@ Pos pos_of(const toml::source_region& region) noexcept {
   return {region.begin.line, region.begin.column};
 }
 
-std::string dotted(std::string_view path, std::string_view key) {
-  if (path.empty()) return std::string(key);
-  std::string out(path);
-  out += '.';
-  out += key;
-  return out;
-}
+using hal::config::dotted;
+using hal::config::in_quotes;
+using hal::config::joined;
+using hal::config::shortest;
+using hal::config::type_phrase;
 
-std::string joined(std::span<const std::string_view> items) {
-  std::string out;
-  for (std::string_view item : items) {
-    if (!out.empty()) out += ", ";
-    out += item;
-  }
-  return out;
-}
-
-std::string in_quotes(std::string_view text) {
-  std::string out = "\"";
-  out += text;
-  out += '"';
-  return out;
-}
-
-/// Shortest text that reads back as `value`, marked as a float: 8.0 reads "8.0", not "8".
-std::string shortest(double value) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  std::string text(buffer, result.ptr);
-  if (text.find_first_of(".eEna") == std::string::npos) text += ".0";
-  return text;
-}
-
-std::string integer_text(std::int64_t value) { return std::to_string(value); }
-
-std::string_view type_phrase(const toml::node& node) noexcept {
-  switch (node.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a floating-point number";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    case toml::node_type::none: break;
-  }
-  return "nothing";
-}
-
-std::string_view expected_phrase(ValueType type) noexcept {
-  switch (type) {
-    case ValueType::integer: return "expected an integer";
-    case ValueType::number: return "expected a number";
-    case ValueType::string: return "expected a string";
-    case ValueType::path: return "expected a path string";
-    case ValueType::boolean: return "expected true or false";
-  }
-  return "expected a value";
+BoardErrorCode code_of(hal::config::ValueIssue issue) noexcept {
+  return hal::config::code_for(issue, {BoardErrorCode::wrong_type, BoardErrorCode::out_of_range,
+                                       BoardErrorCode::invalid_value});
 }
 
 /// Collects errors and key positions while walking the parsed file.
@@ -728,93 +678,53 @@ class Reader {
   }
 #pragma GCC diagnostic pop
 
+  /// The value, or nullopt after failing with what is wrong with it.
+  template <class T>
+  std::optional<T> value_or_fail(hal::config::ValueResult<T> value, Pos pos,
+                                 const std::string& key) {
+    if (value) return std::move(*value);
+    fail(code_of(value.error().issue), pos, key, std::move(value.error().message));
+    return std::nullopt;
+  }
+
   std::optional<double> number(const toml::node& node, Pos pos, const std::string& key,
                                const Rule& rule) {
-    double value = 0.0;
-    std::string text;
-    if (const auto* i = node.as_integer()) {
-      value = static_cast<double>(i->get());
-      text = integer_text(i->get());
-    } else if (const auto* f = node.as_floating_point()) {
-      value = f->get();
-      text = shortest(value);
-    } else {
-      fail(BoardErrorCode::wrong_type, pos, key,
-           std::string(expected_phrase(ValueType::number)) + ", got " +
-               std::string(type_phrase(node)));
-      return std::nullopt;
-    }
-    if (!std::isfinite(value)) {
-      fail(BoardErrorCode::out_of_range, pos, key, text + " (must be finite)");
-      return std::nullopt;
-    }
-    if (!rule.range.contains(value)) {
-      fail(BoardErrorCode::out_of_range, pos, key, text + " (" + rule.range.describe() + ")");
-      return std::nullopt;
-    }
-    return value;
+    return value_or_fail(hal::config::number_value(node, rule.range), pos, key);
   }
 
   std::optional<bool> boolean(const toml::node& node, Pos pos, const std::string& key) {
-    const auto* b = node.as_boolean();
-    if (b == nullptr) {
-      fail(BoardErrorCode::wrong_type, pos, key,
-           std::string(expected_phrase(ValueType::boolean)) + ", got " +
-               std::string(type_phrase(node)));
-      return std::nullopt;
-    }
-    return b->get();
+    return value_or_fail(hal::config::boolean_value(node), pos, key);
   }
 
   std::optional<int> integer(const toml::node& node, Pos pos, const std::string& key,
                              const Rule& rule) {
-    const auto* i = node.as_integer();
-    if (i == nullptr) {
-      std::string message = std::string(expected_phrase(ValueType::integer)) + ", got " +
-                            std::string(type_phrase(node));
-      if (const auto* f = node.as_floating_point()) message += " (" + shortest(f->get()) + ")";
-      fail(BoardErrorCode::wrong_type, pos, key, std::move(message));
-      return std::nullopt;
+    constexpr hal::config::Range kInt =
+        hal::config::closed(std::numeric_limits<int>::min(), std::numeric_limits<int>::max());
+    auto value = hal::config::integer_value(node, kInt);
+    if (value && !rule.range.contains(static_cast<double>(*value))) {
+      value = hal::config::integer_value(node, rule.range);  // the rule's words
     }
-    const std::int64_t value = i->get();
-    const bool fits_int =
-        value >= std::numeric_limits<int>::min() && value <= std::numeric_limits<int>::max();
-    if (!fits_int || !rule.range.contains(static_cast<double>(value))) {
-      fail(BoardErrorCode::out_of_range, pos, key,
-           integer_text(value) + " (" + rule.range.describe() + ")");
-      return std::nullopt;
-    }
-    return static_cast<int>(value);
+    if (const auto v = value_or_fail(std::move(value), pos, key)) return static_cast<int>(*v);
+    return std::nullopt;
   }
 
   std::optional<std::string> string(const toml::node& node, Pos pos, const std::string& key,
                                     const Rule& rule, ValueType type) {
-    const auto* s = node.as_string();
-    if (s == nullptr) {
+    if (node.as_string() == nullptr && type == ValueType::path) {
       fail(BoardErrorCode::wrong_type, pos, key,
-           std::string(expected_phrase(type)) + ", got " + std::string(type_phrase(node)));
+           "expected a path string, got " + std::string(type_phrase(node)));
       return std::nullopt;
     }
-    const std::string& value = s->get();
-    if (!rule.range.contains(static_cast<double>(value.size()))) {
-      fail(BoardErrorCode::out_of_range, pos, key,
-           in_quotes(value) + " (length " + rule.range.describe() + ")");
-      return std::nullopt;
-    }
-    if (!rule.choices.empty() &&
-        std::find(rule.choices.begin(), rule.choices.end(), value) == rule.choices.end()) {
+    auto value = value_or_fail(hal::config::string_value(node, rule.range, rule.choices), pos, key);
+    if (!value) return std::nullopt;
+    if (rule.absolute_path && value->front() != '/') {
       fail(BoardErrorCode::invalid_value, pos, key,
-           in_quotes(value) + " (expected one of: " + joined(rule.choices) + ")");
-      return std::nullopt;
-    }
-    if (rule.absolute_path && value.front() != '/') {
-      fail(BoardErrorCode::invalid_value, pos, key,
-           in_quotes(value) + " (must be an absolute device path)");
+           in_quotes(*value) + " (must be an absolute device path)");
       return std::nullopt;
     }
     if (rule.check != nullptr) {
-      if (auto problem = rule.check(value)) {
-        fail(BoardErrorCode::invalid_value, pos, key, in_quotes(value) + " (" + *problem + ")");
+      if (auto problem = rule.check(*value)) {
+        fail(BoardErrorCode::invalid_value, pos, key, in_quotes(*value) + " (" + *problem + ")");
         return std::nullopt;
       }
     }

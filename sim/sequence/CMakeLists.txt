@@ -13,4 +13,4 @@ marvel_library(marvel_sequence
     src/sequence_reader.cpp
     src/sequence_writer.cpp
   PUBLIC_DEPS marvel_hal marvel_sim marvel_imageio
-  PRIVATE_DEPS tomlplusplus::tomlplusplus)
+  PRIVATE_DEPS marvel_config)

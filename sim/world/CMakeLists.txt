@@ -12,7 +12,7 @@ marvel_library(marvel_world
     src/scene_state.cpp
     src/texture.cpp
   PUBLIC_DEPS marvel_core marvel_imageio
-  PRIVATE_DEPS tomlplusplus::tomlplusplus)
+  PRIVATE_DEPS marvel_config)
 
 # Example program: renders a visit of a scene and writes PNG pictures and an SVG plan.
 marvel_executable(marvel_world_demo

@@ -1,7 +1,6 @@
 // Reading and validating a sequence manifest (sequence.toml) and the files it names.
 #include "marvel/sim/sequence/sequence_reader.hpp"
 
-#include <toml++/toml.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -10,12 +9,14 @@
 #include <iterator>
 #include <map>
 #include <optional>
+#include <span>
 #include <sstream>
 #include <string>
 #include <string_view>
 #include <system_error>
 #include <utility>
 
+#include "marvel/hal/config/toml_values.hpp"
 #include "marvel/imageio/read.hpp"
 #include "marvel/sim/sequence/pfm.hpp"
 
@@ -24,59 +25,27 @@ namespace {
 
 using Code = SequenceErrorCode;
 
-/// An interval on a number; a side is open (exclusive) or closed (inclusive).
-struct Limits {
-  double lo = 0.0;
-  bool lo_open = false;
-  double hi = 0.0;
-  bool hi_open = false;
+using hal::config::closed;
+using hal::config::in_quotes;
+using hal::config::positive_up_to;
+using hal::config::Range;
 
-  [[nodiscard]] bool contains(double v) const noexcept {
-    if (!std::isfinite(v)) return false;
-    if (lo_open ? !(v > lo) : !(v >= lo)) return false;
-    if (hi_open ? !(v < hi) : !(v <= hi)) return false;
-    return true;
-  }
-  [[nodiscard]] std::string describe() const {
-    std::ostringstream s;
-    s.precision(17);
-    s << "must be " << (lo_open ? "> " : ">= ") << lo << " and " << (hi_open ? "< " : "<= ") << hi;
-    return s.str();
-  }
-};
+Code code_of(hal::config::ValueIssue issue) noexcept {
+  return hal::config::code_for(issue, {Code::wrong_type, Code::out_of_range, Code::invalid_value});
+}
 
-constexpr Limits closed(double lo, double hi) { return {lo, false, hi, false}; }
-constexpr Limits positive_up_to(double hi) { return {0.0, true, hi, false}; }
-
-constexpr Limits kAngleLimits{0.0, false, 360.0, true};
-constexpr Limits kReportedAngleLimits = closed(-3600.0, 3600.0);
-constexpr Limits kPositionLimits = closed(-1e6, 1e6);
-constexpr Limits kHeadingLimits = closed(-1e4, 1e4);
+constexpr Range kAngleLimits = hal::config::closed_open(0.0, 360.0);
+constexpr Range kReportedAngleLimits = closed(-3600.0, 3600.0);
+constexpr Range kPositionLimits = closed(-1e6, 1e6);
+constexpr Range kHeadingLimits = closed(-1e4, 1e4);
 constexpr std::int64_t kMaxTimestamp = INT64_MAX;
 constexpr std::int64_t kMaxImageSide = 16384;
-
-/// `text` in double quotes (built by appending: GCC 12 warns falsely on "\"" + std::string).
-std::string in_quotes(std::string_view text) {
-  std::string out;
-  out.reserve(text.size() + 2);
-  out += '"';
-  out += text;
-  out += '"';
-  return out;
-}
 
 std::string size_mismatch(const std::filesystem::path& full, int width, int height,
                           core::ImageSize rig) {
   std::ostringstream s;
   s << in_quotes(full.string()) << " is " << width << "x" << height << ", the rig's images are "
     << rig.width << "x" << rig.height;
-  return s.str();
-}
-
-std::string format_number(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
   return s.str();
 }
 
@@ -107,21 +76,6 @@ class Context {
   std::optional<SequenceError> error_;
 };
 
-std::string_view type_name(const toml::node& node) {
-  switch (node.type()) {
-    case toml::node_type::table: return "table";
-    case toml::node_type::array: return "array";
-    case toml::node_type::string: return "string";
-    case toml::node_type::integer: return "integer";
-    case toml::node_type::floating_point: return "float";
-    case toml::node_type::boolean: return "boolean";
-    case toml::node_type::date: return "date";
-    case toml::node_type::time: return "time";
-    case toml::node_type::date_time: return "date-time";
-    default: return "nothing";
-  }
-}
-
 /// Typed, range-checked access to one TOML table whose keys are named `prefix.key`.
 class Table {
  public:
@@ -135,21 +89,11 @@ class Table {
 
   /// Fails with unknown_key for the first key (in file order) not in `known`.
   bool only(std::initializer_list<std::string_view> known) {
-    const toml::key* first = nullptr;
-    for (auto&& [key, value] : table_) {
-      (void)value;
-      if (std::find(known.begin(), known.end(), key.str()) != known.end()) continue;
-      if (first == nullptr || key.source().begin.line < first->source().begin.line ||
-          (key.source().begin.line == first->source().begin.line &&
-           key.source().begin.column < first->source().begin.column)) {
-        first = &key;
-      }
-    }
-    if (first == nullptr) return true;
-    std::string known_list;
-    for (const auto k : known) known_list += (known_list.empty() ? "" : ", ") + std::string(k);
-    ctx_.fail(Code::unknown_key, first->source(), path(first->str()),
-              "not a key of this table (known: " + known_list + ")");
+    const std::span<const std::string_view> allowed(known.begin(), known.size());
+    const auto unknown = hal::config::unknown_keys(table_, allowed);
+    if (unknown.empty()) return true;
+    ctx_.fail(Code::unknown_key, unknown.front()->source(), path(unknown.front()->str()),
+              "not a key of this table (known: " + hal::config::joined(allowed) + ")");
     return false;
   }
 
@@ -165,68 +109,29 @@ class Table {
                                       bool required = true) {
     const toml::node* n = node(key, required);
     if (n == nullptr) return std::nullopt;
-    const auto* v = n->as_integer();
-    if (v == nullptr) {
-      ctx_.fail(Code::wrong_type, n->source(), path(key),
-                "expected an integer, found " + std::string(type_name(*n)));
-      return std::nullopt;
-    }
-    const std::int64_t value = v->get();
-    if (value < lo || value > hi) {
-      ctx_.fail(Code::out_of_range, n->source(), path(key),
-                std::to_string(value) + " (must be >= " + std::to_string(lo) +
-                    " and <= " + std::to_string(hi) + ")");
-      return std::nullopt;
-    }
-    return value;
+    return checked(
+        hal::config::integer_value(*n, closed(static_cast<double>(lo), static_cast<double>(hi))),
+        *n, key);
   }
 
-  std::optional<double> number(std::string_view key, Limits limits, bool required = true) {
+  std::optional<double> number(std::string_view key, Range range, bool required = true) {
     const toml::node* n = node(key, required);
     if (n == nullptr) return std::nullopt;
-    double value = 0.0;
-    if (const auto* i = n->as_integer()) {
-      value = static_cast<double>(i->get());
-    } else if (const auto* f = n->as_floating_point()) {
-      value = f->get();
-    } else {
-      ctx_.fail(Code::wrong_type, n->source(), path(key),
-                "expected a number, found " + std::string(type_name(*n)));
-      return std::nullopt;
-    }
-    if (!limits.contains(value)) {
-      ctx_.fail(Code::out_of_range, n->source(), path(key),
-                format_number(value) + " (" + limits.describe() + ")");
-      return std::nullopt;
-    }
-    return value;
+    return checked(hal::config::number_value(*n, range), *n, key);
   }
 
   std::optional<std::string> string(std::string_view key, bool required, bool allow_empty) {
     const toml::node* n = node(key, required);
     if (n == nullptr) return std::nullopt;
-    const auto* s = n->as_string();
-    if (s == nullptr) {
-      ctx_.fail(Code::wrong_type, n->source(), path(key),
-                "expected a string, found " + std::string(type_name(*n)));
-      return std::nullopt;
-    }
-    if (!allow_empty && s->get().empty()) {
-      ctx_.fail(Code::invalid_value, n->source(), path(key), "must not be empty");
-      return std::nullopt;
-    }
-    return s->get();
+    constexpr Range kAnyLength = closed(0.0, 1e9);
+    constexpr Range kNotEmpty = closed(1.0, 1e9);
+    return checked(hal::config::string_value(*n, allow_empty ? kAnyLength : kNotEmpty), *n, key);
   }
 
   const toml::table* table(std::string_view key, bool required) {
     const toml::node* n = node(key, required);
     if (n == nullptr) return nullptr;
-    const auto* t = n->as_table();
-    if (t == nullptr) {
-      ctx_.fail(Code::wrong_type, n->source(), path(key),
-                "expected a table, found " + std::string(type_name(*n)));
-    }
-    return t;
+    return checked(hal::config::table_value(*n), *n, key).value_or(nullptr);
   }
 
   /// x_m, y_m, theta_rad: all three or none (then nullopt without error unless `required`).
@@ -265,6 +170,16 @@ class Table {
     }
     if (ctx_.options().check_image_headers) header_check(full, *n, path(key));
     return *name;
+  }
+
+  /// The value, or nullopt after failing with what is wrong with it.
+  template <class T>
+  std::optional<T> checked(hal::config::ValueResult<T> value, const toml::node& at,
+                           std::string_view key) {
+    if (value) return std::move(*value);
+    ctx_.fail(code_of(value.error().issue), at.source(), path(key),
+              std::move(value.error().message));
+    return std::nullopt;
   }
 
  private:
@@ -398,7 +313,7 @@ SequenceResult<Sequence> parse_manifest(const std::string& text, const std::stri
       version->as_integer()->get() != kSequenceFormatVersion) {
     const std::string found = version == nullptr ? "absent"
                               : version->as_integer() == nullptr
-                                  ? std::string(type_name(*version))
+                                  ? std::string(hal::config::type_phrase(*version))
                                   : std::to_string(version->as_integer()->get());
     ctx.fail(Code::unsupported_version, version ? version->source() : doc.source(),
              "format_version", found + " (this reader reads format_version = 1)");
@@ -444,7 +359,8 @@ SequenceResult<Sequence> parse_manifest(const std::string& text, const std::stri
   if (views_node == nullptr) return std::unexpected(*ctx.error());
   if (!views_node->is_array_of_tables()) {
     ctx.fail(Code::wrong_type, views_node->source(), "view",
-             "expected an array of [[view]] tables, found " + std::string(type_name(*views_node)));
+             "expected an array of [[view]] tables, got " +
+                 std::string(hal::config::type_phrase(*views_node)));
     return std::unexpected(*ctx.error());
   }
   const toml::array& array = *views_node->as_array();

@@ -1,8 +1,6 @@
 // Scene file loader: TOML (toml++) into typed scene structs, with errors naming file/line/key.
 #include "marvel/sim/world/scene.hpp"
 
-#include <toml++/toml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -10,8 +8,11 @@
 #include <map>
 #include <numbers>
 #include <set>
+#include <span>
 #include <sstream>
 #include <utility>
+
+#include "marvel/hal/config/toml_values.hpp"
 
 namespace marvel::sim::world {
 namespace {
@@ -22,6 +23,11 @@ constexpr double kDegToRad = std::numbers::pi / 180.0;
 struct LoadFailure {
   SceneError error;
 };
+
+SceneErrorKind kind_of(hal::config::ValueIssue issue) noexcept {
+  return hal::config::code_for(
+      issue, {SceneErrorKind::wrong_type, SceneErrorKind::out_of_range, SceneErrorKind::bad_value});
+}
 
 class Reader {
  public:
@@ -40,15 +46,22 @@ class Reader {
   /// Every key of `table` must be in `allowed`.
   void check_keys(const toml::table& table, const std::string& path,
                   std::initializer_list<std::string_view> allowed) const {
-    for (auto&& [k, v] : table) {
-      if (std::find(allowed.begin(), allowed.end(), k.str()) == allowed.end()) {
-        std::string list;
-        for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-        fail_at(SceneErrorKind::unknown_key, static_cast<int>(k.source().begin.line),
-                join(path, std::string(k.str())),
-                "unknown key '" + std::string(k.str()) + "' (allowed: " + list + ")");
-      }
-    }
+    const std::span<const std::string_view> list(allowed.begin(), allowed.size());
+    const auto unknown = hal::config::unknown_keys(table, list);
+    if (unknown.empty()) return;
+    const toml::key& k = *unknown.front();
+    std::string message = "unknown key '";
+    message.append(k.str()).append("' (allowed: ").append(hal::config::joined(list)).append(")");
+    fail_at(SceneErrorKind::unknown_key, static_cast<int>(k.source().begin.line),
+            join(path, std::string(k.str())), message);
+  }
+
+  /// The value, or the scene error saying what is wrong with it.
+  template <class T>
+  T checked(hal::config::ValueResult<T> value, const toml::node& node,
+            const std::string& key) const {
+    if (!value) fail(kind_of(value.error().issue), &node, key, value.error().message);
+    return std::move(*value);
   }
 
   static std::string join(const std::string& path, const std::string& key) {
@@ -69,55 +82,37 @@ class Reader {
   }
 
   const toml::table& as_table(const toml::node& node, const std::string& key) const {
-    if (!node.is_table()) fail(SceneErrorKind::wrong_type, &node, key, "expected a table");
-    return *node.as_table();
+    return *checked(hal::config::table_value(node), node, key);
   }
   const toml::array& as_array(const toml::node& node, const std::string& key) const {
-    if (!node.is_array()) fail(SceneErrorKind::wrong_type, &node, key, "expected an array");
-    return *node.as_array();
+    return *checked(hal::config::array_value(node), node, key);
   }
   /// An array of tables ([[x]]); a single table is not accepted.
   const toml::array& as_table_array(const toml::node& node, const std::string& key) const {
     const toml::array& array = as_array(node, key);
     for (std::size_t i = 0; i < array.size(); ++i) {
       if (!array[i].is_table()) {
-        fail(SceneErrorKind::wrong_type, &array[i], index(key, i), "expected a table");
+        checked(hal::config::table_value(array[i]), array[i], index(key, i));
       }
     }
     return array;
   }
 
   double number(const toml::node& node, const std::string& key) const {
-    if (node.is_integer()) return static_cast<double>(node.as_integer()->get());
-    if (node.is_floating_point()) return node.as_floating_point()->get();
-    fail(SceneErrorKind::wrong_type, &node, key, "expected a number");
+    return checked(hal::config::number_value(node, hal::config::Range{}), node, key);
   }
   double number_in(const toml::node& node, const std::string& key, double lo, double hi) const {
-    const double v = number(node, key);
-    if (!(v >= lo && v <= hi)) {
-      std::ostringstream s;
-      s << "value " << v << " outside [" << lo << ", " << hi << "]";
-      fail(SceneErrorKind::out_of_range, &node, key, s.str());
-    }
-    return v;
+    return checked(hal::config::number_value(node, hal::config::closed(lo, hi)), node, key);
   }
   int integer_in(const toml::node& node, const std::string& key, int lo, int hi) const {
-    if (!node.is_integer()) fail(SceneErrorKind::wrong_type, &node, key, "expected an integer");
-    const auto v = node.as_integer()->get();
-    if (v < lo || v > hi) {
-      fail(SceneErrorKind::out_of_range, &node, key,
-           "value " + std::to_string(v) + " outside [" + std::to_string(lo) + ", " +
-               std::to_string(hi) + "]");
-    }
-    return static_cast<int>(v);
+    return static_cast<int>(
+        checked(hal::config::integer_value(node, hal::config::closed(lo, hi)), node, key));
   }
   std::string string(const toml::node& node, const std::string& key) const {
-    if (!node.is_string()) fail(SceneErrorKind::wrong_type, &node, key, "expected a string");
-    return node.as_string()->get();
+    return checked(hal::config::string_value(node, hal::config::Range{}), node, key);
   }
   bool boolean(const toml::node& node, const std::string& key) const {
-    if (!node.is_boolean()) fail(SceneErrorKind::wrong_type, &node, key, "expected true/false");
-    return node.as_boolean()->get();
+    return checked(hal::config::boolean_value(node), node, key);
   }
   /// A length: a number of feet or a feet-inches string.
   double length(const toml::node& node, const std::string& key) const {
@@ -135,10 +130,9 @@ class Reader {
   }
   double length_in(const toml::node& node, const std::string& key, double lo, double hi) const {
     const double v = length(node, key);
-    if (!(v >= lo && v <= hi)) {
-      std::ostringstream s;
-      s << "length " << v << " ft outside [" << lo << ", " << hi << "] ft";
-      fail(SceneErrorKind::out_of_range, &node, key, s.str());
+    if (const hal::config::Range range = hal::config::closed(lo, hi); !range.contains(v)) {
+      fail(SceneErrorKind::out_of_range, &node, key,
+           hal::config::shortest(v) + " ft (" + range.describe() + " ft)");
     }
     return v;
   }
@@ -770,11 +764,12 @@ std::string_view to_string(SceneErrorKind kind) noexcept {
 }
 
 std::string SceneError::describe() const {
+  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "..." + std::string chains.
   std::string s = file;
-  if (line > 0) s += ":" + std::to_string(line);
-  s += ": ";
-  if (!key.empty()) s += key + ": ";
-  s += std::string(to_string(kind)) + ": " + message;
+  if (line > 0) s.append(":").append(std::to_string(line));
+  s.append(": ");
+  if (!key.empty()) s.append(key).append(": ");
+  s.append(to_string(kind)).append(": ").append(message);
   return s;
 }
 

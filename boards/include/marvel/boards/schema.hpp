@@ -6,6 +6,8 @@
 #include <string_view>
 #include <vector>
 
+#include "marvel/hal/config/range.hpp"
+
 namespace marvel::boards {
 
 /// TOML type a key takes.
@@ -21,37 +23,11 @@ enum class ValueType : std::uint8_t {
 /// Stable name of a value type, e.g. "integer".
 [[nodiscard]] std::string_view to_string(ValueType type) noexcept;
 
-enum class Bound : std::uint8_t { none, inclusive, exclusive };
-
-/// An interval on a number, or on a string's length in bytes. Unbounded sides are `none`.
-struct Range {
-  Bound lower_bound = Bound::none;
-  double lower = 0.0;
-  Bound upper_bound = Bound::none;
-  double upper = 0.0;
-
-  /// Whether `value` lies in the interval. NaN never does.
-  [[nodiscard]] constexpr bool contains(double value) const noexcept {
-    if (!(value == value)) return false;  // NaN
-    if (lower_bound == Bound::inclusive && !(value >= lower)) return false;
-    if (lower_bound == Bound::exclusive && !(value > lower)) return false;
-    if (upper_bound == Bound::inclusive && !(value <= upper)) return false;
-    if (upper_bound == Bound::exclusive && !(value < upper)) return false;
-    return true;
-  }
-
-  /// The condition in words, e.g. "must be > 0 and <= 100"; "" when unbounded.
-  [[nodiscard]] std::string describe() const;
-};
-
-/// [lo, hi].
-[[nodiscard]] constexpr Range closed(double lo, double hi) noexcept {
-  return {Bound::inclusive, lo, Bound::inclusive, hi};
-}
-/// (0, hi]: a positive quantity with an upper plausibility limit.
-[[nodiscard]] constexpr Range positive_up_to(double hi) noexcept {
-  return {Bound::exclusive, 0.0, Bound::inclusive, hi};
-}
+/// Ranges are the configuration readers' one range type (also used by scene and sequence files).
+using hal::config::Bound;
+using hal::config::closed;
+using hal::config::positive_up_to;
+using hal::config::Range;
 
 /// One entry of the key reference: everything the schema knows about a key.
 struct KeyInfo {
