@@ -3,6 +3,7 @@
 marvel_library(marvel_firmware
   SOURCES
     src/acquire.cpp
+    src/acquisition.cpp
     src/boot_report.cpp
     src/core_arenas.cpp
     src/devices.cpp

@@ -1,17 +1,17 @@
-// `marvel --acquire`: home, visit the views, capture a pair at each, write PGM and a manifest.
+// `marvel --acquire`: the acquisition routine on the board's devices, then PGM and a manifest.
 #include "acquire.hpp"
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <ostream>
 #include <sstream>
 #include <string>
 #include <system_error>
-#include <vector>
 
+#include "acquisition.hpp"
 #include "devices.hpp"
-#include "marvel/hal/turntable_wait.hpp"
 #include "marvel/imageio/write.hpp"
 
 namespace marvel::firmware {
@@ -54,12 +54,48 @@ std::string view_name(int view, const char* side) {
   return buffer;
 }
 
-struct ViewRecord {
-  int index = 0;
-  double commanded_deg = 0.0;
-  double reported_deg = 0.0;
-  hal::StereoFrameInfo frame;
-};
+/// Odometry of a view for people: "(0.1234, -0.0005) m, 0.0100 rad" or "read failed: timeout".
+std::string odometry_text(const hal::Result<hal::OdometrySample>& odometry) {
+  char buffer[96];
+  if (!odometry) {
+    return "read failed: " + std::string(hal::to_string(odometry.error()));
+  }
+  std::snprintf(buffer, sizeof buffer, "(%.4f, %.4f) m, %.4f rad", odometry->pose.x_m,
+                odometry->pose.y_m, odometry->pose.theta_rad);
+  return buffer;
+}
+
+void write_view_line(std::ostream& out, const AcquiredView& v) {
+  out << "  view " << v.index << ": commanded " << v.commanded_deg << " deg, reported "
+      << v.reported_deg << " deg, pair " << v.frame.sequence << ", dropped before "
+      << v.frame.dropped_before << ", left/right "
+      << static_cast<std::int64_t>(v.frame.right_timestamp_ns) -
+             static_cast<std::int64_t>(v.frame.left_timestamp_ns)
+      << " ns apart";
+  if (v.odometry) out << ", odometry " << odometry_text(*v.odometry);
+  out << '\n';
+}
+
+void write_view_record(std::ostream& manifest, const AcquiredView& r) {
+  manifest << "\n[[view]]\nindex = " << r.index << "\ncommanded_angle_deg = " << r.commanded_deg
+           << "\nreported_angle_deg = " << r.reported_deg
+           << "\nleft_image = " << quoted(view_name(r.index, "left"))
+           << "\nright_image = " << quoted(view_name(r.index, "right"))
+           << "\nleft_timestamp_ns = " << r.frame.left_timestamp_ns
+           << "\nright_timestamp_ns = " << r.frame.right_timestamp_ns
+           << "\npair_sequence = " << r.frame.sequence
+           << "\ndropped_before = " << r.frame.dropped_before << "\n";
+  if (!r.odometry) return;
+  if (const auto& o = *r.odometry; o) {
+    char line[160];
+    std::snprintf(line, sizeof line,
+                  "odometry_x_m = %.6f\nodometry_y_m = %.6f\nodometry_theta_rad = %.6f\n",
+                  o->pose.x_m, o->pose.y_m, o->pose.theta_rad);
+    manifest << line << "odometry_timestamp_ns = " << o->timestamp_ns << "\n";
+  } else {
+    manifest << "odometry_error = " << quoted(std::string(hal::to_string(o.error()))) << "\n";
+  }
+}
 
 }  // namespace
 
@@ -80,10 +116,7 @@ int run_acquire(const boards::BoardConfig& board, const std::filesystem::path& o
   std::filesystem::create_directories(out_dir, ec);
   if (ec) return fail(kAcquireFailed, out_dir.string() + ": cannot create: " + ec.message());
 
-  hal::Clock& clock = set.clock();
-  hal::StereoCamera& camera = set.camera();
-  hal::Turntable& turntable = set.turntable();
-  const core::ImageSize size = camera.image_size();
+  const core::ImageSize size = set.camera().image_size();
   if (size != board.rig.image) {
     return fail(kAcquireFailed, "camera delivers " + std::to_string(size.width) + "x" +
                                     std::to_string(size.height) + ", the rig is " +
@@ -91,63 +124,46 @@ int run_acquire(const boards::BoardConfig& board, const std::filesystem::path& o
                                     std::to_string(board.rig.image.height));
   }
   const auto [home_s, move_s] = turntable_timeouts_s(board.devices.turntable);
+  AcquisitionSettings settings;
+  settings.views = board.acquisition.views;
+  settings.step_angle_deg = board.acquisition.step_angle_deg;
+  settings.home_timeout_ns = seconds_to_ns(home_s);
+  settings.move_timeout_ns = seconds_to_ns(move_s);
+  settings.capture_timeout_ns = kCaptureTimeoutNs;
+  settings.poll_period_ns = kPollPeriodNs;
+  // Every buffer of the loop is allocated here, before it runs.
+  Acquisition acquisition(settings, size);
+  const AcquisitionDevices acquisition_devices{set.camera(), set.turntable(), set.odometry(),
+                                               set.clock()};
+  const bool complete = acquisition.run(acquisition_devices);
 
-  if (auto homed = turntable.home(); !homed) {
-    return fail(kAcquireFailed, "home: " + std::string(hal::to_string(homed.error())));
-  }
-  if (auto idle = hal::wait_until_idle(turntable, clock, seconds_to_ns(home_s), kPollPeriodNs);
-      !idle) {
-    return fail(kAcquireFailed, "home: " + std::string(hal::to_string(idle.error())));
-  }
-  out << "  homed at " << turntable.status().position_deg << " deg\n";
-  if (auto started = camera.start(); !started) {
-    return fail(kAcquireFailed, "camera start: " + std::string(hal::to_string(started.error())));
-  }
-
-  std::vector<std::uint8_t> left(size.pixels()), right(size.pixels());
-  const core::ImageU8 left_view{left.data(), size.width, size.height, size.width};
-  const core::ImageU8 right_view{right.data(), size.width, size.height, size.width};
-  std::vector<ViewRecord> records;
-  for (int v = 0; v < board.acquisition.views; ++v) {
-    const double angle = v * board.acquisition.step_angle_deg;
-    std::ostringstream where;
-    where << "view " << v << " (" << angle << " deg): ";
-    if (auto moved = turntable.move_to(angle); !moved) {
-      (void)camera.stop();
-      return fail(kAcquireFailed,
-                  where.str() + "move: " + std::string(hal::to_string(moved.error())));
-    }
-    if (auto idle = hal::wait_until_idle(turntable, clock, seconds_to_ns(move_s), kPollPeriodNs);
-        !idle) {
-      (void)camera.stop();
-      return fail(kAcquireFailed,
-                  where.str() + "move: " + std::string(hal::to_string(idle.error())));
-    }
-    const auto frame = camera.capture(left_view, right_view, kCaptureTimeoutNs);
-    if (!frame) {
-      (void)camera.stop();
-      std::string detail = set.camera_detail();
-      return fail(kAcquireFailed, where.str() +
-                                      "capture: " + std::string(hal::to_string(frame.error())) +
-                                      (detail.empty() ? "" : " (" + detail + ")"));
-    }
-    for (const auto& [name, image] : {std::pair{view_name(v, "left"), left_view},
-                                      std::pair{view_name(v, "right"), right_view}}) {
-      if (auto written = imageio::write_pgm(out_dir / name, core::ConstImageU8(image)); !written) {
-        (void)camera.stop();
-        return fail(kAcquireFailed, where.str() + written.error().describe());
+  // Everything below runs after the loop: printing, error text, files.
+  const bool homed =
+      !acquisition.failure() || acquisition.failure()->stage != AcquisitionStage::home;
+  if (homed) out << "  homed at " << acquisition.homed_deg() << " deg\n";
+  for (const AcquiredView& v : acquisition.views()) write_view_line(out, v);
+  if (!complete) {
+    const AcquisitionFailure& f = *acquisition.failure();
+    std::string what = f.describe();
+    if (f.stage == AcquisitionStage::capture) {
+      if (std::string detail = set.camera_detail(); !detail.empty()) what += " (" + detail + ")";
+    } else if (f.stage == AcquisitionStage::home || f.stage == AcquisitionStage::move) {
+      if (std::string detail = set.turntable_detail(); !detail.empty()) {
+        what += " (" + detail + ")";
       }
     }
-    records.push_back({v, angle, turntable.status().position_deg, *frame});
-    out << "  view " << v << ": commanded " << angle << " deg, reported "
-        << records.back().reported_deg << " deg, pair " << frame->sequence << ", dropped before "
-        << frame->dropped_before << ", left/right "
-        << static_cast<std::int64_t>(frame->right_timestamp_ns) -
-               static_cast<std::int64_t>(frame->left_timestamp_ns)
-        << " ns apart\n";
+    return fail(kAcquireFailed, what);
   }
-  const hal::StereoCameraCounters counters = camera.counters();
-  (void)camera.stop();
+  for (const AcquiredView& v : acquisition.views()) {
+    for (const auto& [name, image] : {std::pair{view_name(v.index, "left"), v.left},
+                                      std::pair{view_name(v.index, "right"), v.right}}) {
+      if (auto written = imageio::write_pgm(out_dir / name, core::ConstImageU8(image)); !written) {
+        return fail(kAcquireFailed,
+                    "view " + std::to_string(v.index) + ": " + written.error().describe());
+      }
+    }
+  }
+  const hal::StereoCameraCounters& counters = acquisition.camera_counters();
 
   // The manifest: written last, so a directory with it holds a complete acquisition.
   std::ostringstream manifest;
@@ -162,19 +178,13 @@ int run_acquire(const boards::BoardConfig& board, const std::filesystem::path& o
            << "\ndropped_frames = " << counters.dropped_frames
            << "\nerror_frames = " << counters.error_frames << "\ntimeouts = " << counters.timeouts
            << "\n";
+  if (set.odometry() != nullptr) {
+    manifest << "odometry_failures = " << acquisition.odometry_failures() << "\n";
+  }
   if (const std::string detail = set.camera_detail(); !detail.empty()) {
     manifest << "detail = " << quoted(detail) << "\n";
   }
-  for (const ViewRecord& r : records) {
-    manifest << "\n[[view]]\nindex = " << r.index << "\ncommanded_angle_deg = " << r.commanded_deg
-             << "\nreported_angle_deg = " << r.reported_deg
-             << "\nleft_image = " << quoted(view_name(r.index, "left"))
-             << "\nright_image = " << quoted(view_name(r.index, "right"))
-             << "\nleft_timestamp_ns = " << r.frame.left_timestamp_ns
-             << "\nright_timestamp_ns = " << r.frame.right_timestamp_ns
-             << "\npair_sequence = " << r.frame.sequence
-             << "\ndropped_before = " << r.frame.dropped_before << "\n";
-  }
+  for (const AcquiredView& r : acquisition.views()) write_view_record(manifest, r);
   const std::filesystem::path manifest_path = out_dir / "acquisition.toml";
   {
     std::ofstream file(manifest_path, std::ios::binary | std::ios::trunc);
@@ -183,10 +193,16 @@ int run_acquire(const boards::BoardConfig& board, const std::filesystem::path& o
   }
   out << "  counters: pairs " << counters.pairs << ", dropped frames " << counters.dropped_frames
       << ", error frames " << counters.error_frames << ", timeouts " << counters.timeouts << '\n';
+  if (set.odometry() != nullptr) {
+    out << "  odometry: read at "
+        << acquisition.views().size() - static_cast<std::size_t>(acquisition.odometry_failures())
+        << " of " << acquisition.views().size() << " views\n";
+  }
   if (const std::string detail = set.camera_detail(); !detail.empty()) {
     out << "  cameras: " << detail << '\n';
   }
-  out << "acquire: wrote " << records.size() << " pairs to " << out_dir.string() << '\n';
+  out << "acquire: wrote " << acquisition.views().size() << " pairs to " << out_dir.string()
+      << '\n';
   return kAcquireOk;
 }
 

@@ -18,9 +18,11 @@ enum AcquireExit : int {
 /// Opens the board's devices, homes the turntable, visits the board's views (views x
 /// step_angle_deg from 0), captures one stereo pair at each and writes
 /// `out_dir`/view-NN-left.pgm, view-NN-right.pgm and acquisition.toml (board, devices, per view
-/// commanded and reported angle, timestamps, pair sequence and dropped frames, camera counters).
-/// Prints the devices used and one line per view to `out`; a failure prints one typed line to
-/// `err` ("marvel: acquire: view 3 (135 deg): capture: timeout") and returns its AcquireExit.
+/// commanded and reported angle, timestamps, pair sequence and dropped frames, the odometry pose
+/// when the board has odometry, camera counters). The views are acquired by one Acquisition
+/// (acquisition.hpp), whose loop allocates nothing; files are written after it. Prints the
+/// devices used and one line per view to `out`; a failure prints one typed line to `err`
+/// ("marvel: acquire: view 3 (135 deg): capture: timeout (...)") and returns its AcquireExit.
 int run_acquire(const boards::BoardConfig& board, const std::filesystem::path& out_dir,
                 std::ostream& out, std::ostream& err);
 

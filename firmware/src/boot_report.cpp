@@ -63,7 +63,8 @@ std::string device_text(const boards::V4l2Camera& c) {
 }
 std::string device_text(const boards::ReplayTurntable&) { return "replay (from devices.sequence)"; }
 std::string device_text(const boards::MksCanTurntable& t) {
-  return "mks-can: interface " + t.can_interface + ", node id " + std::to_string(t.node_id);
+  return "mks-can: bus " + t.bus + " (" + t.can_interface + "), node id " +
+         std::to_string(t.node_id);
 }
 std::string device_text(const boards::GpioStepDirTurntable& t) {
   return "gpio-stepdir: chip " + t.chip + ", step " + t.step_line + ", dir " + t.dir_line +
@@ -72,9 +73,10 @@ std::string device_text(const boards::GpioStepDirTurntable& t) {
 }
 std::string device_text(const boards::ReplayOdometry&) { return "replay (from devices.sequence)"; }
 std::string device_text(const boards::OdriveCanOdometry& o) {
-  return "odrive-can: interface " + o.can_interface + ", nodes " + std::to_string(o.left_node_id) +
-         "/" + std::to_string(o.right_node_id) + ", wheel radius " + exact(o.wheel_radius_mm) +
-         " mm, track " + exact(o.track_width_mm) + " mm";
+  return "odrive-can: bus " + o.bus + " (" + o.can_interface + "), nodes " +
+         std::to_string(o.left_node_id) + "/" + std::to_string(o.right_node_id) +
+         ", wheel radius " + exact(o.wheel_radius_mm) + " mm, track " + exact(o.track_width_mm) +
+         " mm";
 }
 std::string device_text(const boards::NoOdometry&) { return "none"; }
 std::string device_text(const boards::FileStorageConfig& s) {
@@ -87,6 +89,49 @@ std::string device_text(const boards::SerialConsole& s) {
 std::string device_text(const boards::CanConsole& c) {
   return "can: interface " + c.can_interface + ", tx id " + std::to_string(c.tx_id) + ", rx id " +
          std::to_string(c.rx_id);
+}
+
+std::string bus_text(const boards::SocketCanBusConfig& b) {
+  std::string text = "socketcan: interface " + b.can_interface;
+  if (b.bitrate) text += ", " + std::to_string(*b.bitrate) + " bit/s";
+  return text;
+}
+std::string bus_text(const boards::SlcanBusConfig& b) {
+  return "slcan: tty " + b.tty + ", " + std::to_string(b.bitrate.value_or(500'000)) +
+         " bit/s, serial " + std::to_string(b.serial_baud.value_or(115'200)) + " baud";
+}
+std::string bus_text(const boards::LoopbackBusConfig&) { return "loopback (in-process)"; }
+
+/// The devices of `board` on bus `name`: "turntable mks-can node 80, odometry ...".
+std::string bus_users(const boards::BoardConfig& board, const std::string& name) {
+  std::string users;
+  const auto add = [&users](const std::string& what) {
+    if (!users.empty()) users += ", ";
+    users += what;
+  };
+  if (const auto* t = std::get_if<boards::MksCanTurntable>(&board.devices.turntable);
+      t != nullptr && t->bus == name) {
+    add("turntable mks-can node " + std::to_string(t->node_id));
+  }
+  if (const auto* o = std::get_if<boards::OdriveCanOdometry>(&board.devices.odometry);
+      o != nullptr && o->bus == name) {
+    add("odometry odrive-can nodes " + std::to_string(o->left_node_id) + "/" +
+        std::to_string(o->right_node_id));
+  }
+  return users.empty() ? std::string("no device") : users;
+}
+
+void write_buses(std::ostream& out, const boards::BoardConfig& board) {
+  out << "buses\n";
+  if (board.buses.empty()) {
+    out << "  (none)\n";
+    return;
+  }
+  for (const boards::NamedBus& bus : board.buses) {
+    item(out, bus.name,
+         std::visit([](const auto& b) { return bus_text(b); }, bus.bus) + "; " +
+             bus_users(board, bus.name));
+  }
 }
 
 template <class V>
@@ -177,6 +222,8 @@ void write_boot_report(std::ostream& out, std::string_view version,
     item(out, core::kStageNames[i],
          ns == 0 ? std::string("none") : exact(static_cast<double>(ns) / 1e6) + " ms");
   }
+
+  write_buses(out, board);
 
   const boards::DevicesConfig& dev = board.devices;
   out << "devices\n";

@@ -97,6 +97,20 @@ std::string DeviceSet::camera_detail() const {
   return out;
 }
 
+std::string DeviceSet::turntable_detail() const {
+#if MARVEL_HAVE_CAN_DRIVERS
+  const auto* mks = dynamic_cast<const drivers::can::MksTurntable*>(turntable_.get());
+  if (mks == nullptr) return {};
+  const drivers::can::MksTurntableCounters& c = mks->counters();
+  return "CAN bus " + std::string(drivers::can::to_string(mks->bus_state())) + "; bus-off " +
+         std::to_string(c.bus_off) + ", error-passive " + std::to_string(c.error_passive) +
+         ", timeouts " + std::to_string(c.timeouts) + ", send failures " +
+         std::to_string(c.send_failures) + ", replies " + std::to_string(c.replies);
+#else
+  return {};
+#endif
+}
+
 std::expected<v4l2::V4l2CameraConfig, DeviceError> v4l2_config(const boards::BoardConfig& board,
                                                                const boards::V4l2Camera& camera) {
   v4l2::V4l2CameraConfig config;

@@ -52,6 +52,9 @@ class DeviceSet {
   /// Per-camera counters of a V4L2 camera as one line, led by the watchdog's report of a
   /// stalled camera if the last capture failed on one ("" for other cameras).
   [[nodiscard]] std::string camera_detail() const;
+  /// The turntable's bus and counters as one line for an MKS CAN drive, e.g. "bus vcan0
+  /// bus-off; bus-off 1, error-passive 0, timeouts 0, send failures 2" ("" for others).
+  [[nodiscard]] std::string turntable_detail() const;
 
   struct Backing;  ///< Buses, routers, the V4L2 system, the replay session (freed last).
 

@@ -1,13 +1,14 @@
 // The mission of one visit (see mission.hpp).
 #include "mission.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <string>
 
 #include "marvel/core/model/transform.hpp"
-#include "marvel/hal/turntable_wait.hpp"
+#include "marvel/hal/stage_timer.hpp"
 
 namespace marvel::firmware {
 
@@ -50,13 +51,6 @@ std::expected<MissionConfig, std::string> mission_config_for(const boards::Board
 
 namespace {
 
-std::string hal_error(std::string_view stage, hal::Error e) {
-  std::string s(stage);
-  s += ": ";
-  s += hal::to_string(e);
-  return s;
-}
-
 std::string core_error(std::string_view stage, core::Error e) {
   std::string s(stage);
   s += ": ";
@@ -78,23 +72,14 @@ std::string recognition_error(std::string_view stage, const cr::RecognitionError
   return s;
 }
 
-/// Times one block on a clock into a report slot.
-class Timed {
- public:
-  Timed(const hal::Clock& clock, std::uint64_t& out) noexcept
-      : clock_(clock), out_(out), start_(clock.now_ns()) {}
-  ~Timed() {
-    const std::uint64_t now = clock_.now_ns();
-    out_ += now >= start_ ? now - start_ : 0;
+/// Per-stage totals of the counters (what a visit booked is the difference).
+std::array<std::uint64_t, core::kStageCount> stage_totals(const core::PerfCounters& perf) {
+  std::array<std::uint64_t, core::kStageCount> totals{};
+  for (std::size_t i = 0; i < core::kStageCount; ++i) {
+    totals[i] = perf.stats(static_cast<core::Stage>(i)).total_ns;
   }
-  Timed(const Timed&) = delete;
-  Timed& operator=(const Timed&) = delete;
-
- private:
-  const hal::Clock& clock_;
-  std::uint64_t& out_;
-  std::uint64_t start_;
-};
+  return totals;
+}
 
 }  // namespace
 
@@ -111,113 +96,66 @@ std::expected<cm::DecodeSummary, std::string> Mission::load() {
   return std::unexpected(loaded.error().message);
 }
 
+AcquisitionSettings acquisition_settings(const MissionConfig& config) noexcept {
+  AcquisitionSettings settings;
+  settings.views = config.acquisition.views;
+  settings.step_angle_deg = config.acquisition.step_angle_deg;
+  settings.home_timeout_ns = config.home_timeout_ns;
+  settings.move_timeout_ns = config.move_timeout_ns;
+  settings.capture_timeout_ns = config.capture_timeout_ns;
+  return settings;
+}
+
 bool Mission::acquire_data_set(MissionDevices& d, VisitReport& r) {
-  auto& ns = r.stage_ns;
   if (auto ok = builder_.begin(); !ok) {
     r.error = core_error("data set", ok.error());
     return false;
   }
-  if (images_left_.width() != config_.rig.image.width ||
-      images_left_.height() != config_.rig.image.height) {
+  if (!image_fits_) {
     r.error = "acquisition: the rig's image size is larger than the capacity profile's";
     return false;
   }
-  if (auto ok = d.camera.start(); !ok) {
-    r.error = hal_error("camera start", ok.error());
+  // Each view as it arrives: matching, vertical edges, view assembly (in the arena; error text
+  // is composed only on the way out).
+  const auto on_view = [&](const AcquiredView& view) -> bool {
+    perf_.record(core::Stage::acquire, view.acquire_ns);
+    const auto failed = [&](std::string_view stage, core::Error e) {
+      r.error = core_error(std::string(stage) + " of view " + std::to_string(view.index), e);
+      return false;
+    };
+    {
+      hal::StageTimer timer(perf_, core::Stage::matching, d.timing_clock);
+      if (auto ok = builder_.match(view.left, view.right); !ok) {
+        return failed("matching", ok.error());
+      }
+    }
+    {
+      hal::StageTimer timer(perf_, core::Stage::vertical_edges, d.timing_clock);
+      if (auto ok = builder_.extract(); !ok) return failed("vertical edges", ok.error());
+    }
+    hal::StageTimer timer(perf_, core::Stage::view_assembly, d.timing_clock);
+    // The stage's reported angle (thesis 2.3.5: the turntable's own position).
+    auto added = builder_.add(view.reported_deg);
+    if (!added) return failed("view assembly", added.error());
+    r.matched_edgels += added->matched_edgels;
+    ++r.views;
+    return true;
+  };
+  const AcquisitionDevices devices{d.camera, d.turntable, d.odometry, d.device_clock,
+                                   &d.timing_clock};
+  if (!acquisition_.run(devices, on_view)) {
+    const AcquisitionFailure& f = *acquisition_.failure();
+    if (f.stage != AcquisitionStage::view_callback) r.error = "acquisition: " + f.describe();
     return false;
   }
   bool good = true;
   {
-    std::uint64_t t = 0;
-    {
-      Timed timed(d.timing_clock, t);
-      if (auto ok = d.turntable.home(); !ok) {
-        r.error = hal_error("turntable home", ok.error());
-        good = false;
-      } else if (auto w =
-                     hal::wait_until_idle(d.turntable, d.device_clock, config_.home_timeout_ns);
-                 !w) {
-        r.error = hal_error("turntable home", w.error());
-        good = false;
-      }
-    }
-    ns[static_cast<std::size_t>(core::Stage::acquire)] += t;
-  }
-  const int views = config_.acquisition.views;
-  for (int k = 0; good && k < views; ++k) {
-    const double angle = config_.acquisition.step_angle_deg * static_cast<double>(k);
-    std::uint64_t t_acq = 0;
-    {
-      Timed timed(d.timing_clock, t_acq);
-      if (k > 0 || std::fabs(d.turntable.status().position_deg - angle) > 1e-9) {
-        if (auto ok = d.turntable.move_to(angle); !ok) {
-          r.error = hal_error("turntable move to view " + std::to_string(k), ok.error());
-          good = false;
-        } else if (auto w =
-                       hal::wait_until_idle(d.turntable, d.device_clock, config_.move_timeout_ns);
-                   !w) {
-          r.error = hal_error("turntable move to view " + std::to_string(k), w.error());
-          good = false;
-        }
-      }
-      if (good) {
-        if (auto f = d.camera.capture(images_left_, images_right_, config_.capture_timeout_ns);
-            !f) {
-          r.error = hal_error("capture of view " + std::to_string(k), f.error());
-          good = false;
-        }
-      }
-    }
-    perf_.record(core::Stage::acquire, t_acq);
-    ns[static_cast<std::size_t>(core::Stage::acquire)] += t_acq;
-    if (!good) break;
-    std::uint64_t t_match = 0, t_vert = 0, t_add = 0;
-    {
-      Timed timed(d.timing_clock, t_match);
-      if (auto ok = builder_.match(images_left_, images_right_); !ok) {
-        r.error = core_error("matching of view " + std::to_string(k), ok.error());
-        good = false;
-      }
-    }
-    if (good) {
-      Timed timed(d.timing_clock, t_vert);
-      if (auto ok = builder_.extract(); !ok) {
-        r.error = core_error("vertical edges of view " + std::to_string(k), ok.error());
-        good = false;
-      }
-    }
-    if (good) {
-      Timed timed(d.timing_clock, t_add);
-      // The stage's reported angle (thesis 2.3.5: the turntable's own position).
-      auto added = builder_.add(d.turntable.status().position_deg);
-      if (!added) {
-        r.error = core_error("view assembly of view " + std::to_string(k), added.error());
-        good = false;
-      } else {
-        r.matched_edgels += added->matched_edgels;
-      }
-    }
-    perf_.record(core::Stage::matching, t_match);
-    perf_.record(core::Stage::vertical_edges, t_vert);
-    perf_.record(core::Stage::view_assembly, t_add);
-    ns[static_cast<std::size_t>(core::Stage::matching)] += t_match;
-    ns[static_cast<std::size_t>(core::Stage::vertical_edges)] += t_vert;
-    ns[static_cast<std::size_t>(core::Stage::view_assembly)] += t_add;
-    if (good) ++r.views;
-  }
-  (void)d.camera.stop();
-  if (!good) return false;
-  std::uint64_t t_grid = 0;
-  {
-    Timed timed(d.timing_clock, t_grid);
-    auto grid = builder_.finish();
-    if (!grid) {
+    hal::StageTimer timer(perf_, core::Stage::floor_grid, d.timing_clock);
+    if (auto grid = builder_.finish(); !grid) {
       r.error = core_error("floor grid", grid.error());
       good = false;
     }
   }
-  perf_.record(core::Stage::floor_grid, t_grid);
-  ns[static_cast<std::size_t>(core::Stage::floor_grid)] += t_grid;
   r.vertical_edges = static_cast<std::uint32_t>(builder_.data_set_edges().size());
   r.data_points = static_cast<std::uint32_t>(builder_.data_set().size());
   return good;
@@ -228,15 +166,12 @@ bool Mission::decide(MissionDevices& d, VisitReport& r) {
     r.error = "data set: no floor data points (no vertical edges found in any view)";
     return false;
   }
-  std::uint64_t t = 0;
   std::expected<core::pipeline::PlaceDecision, core::pipeline::PlaceError> decided;
   {
-    Timed timed(d.timing_clock, t);
+    // Recognition and update are one step here; their time is booked to recognition.
+    hal::StageTimer timer(perf_, core::Stage::recognition, d.timing_clock);
     decided = places_.process(builder_.data_set(), places_.database().last_stamp() + 1);
   }
-  // Recognition and update are one step here; their time is booked to recognition.
-  perf_.record(core::Stage::recognition, t);
-  r.stage_ns[static_cast<std::size_t>(core::Stage::recognition)] += t;
   if (!decided) {
     const auto& e = decided.error();
     cr::RecognitionError re{e.code, e.where, e.index};
@@ -266,9 +201,8 @@ bool Mission::decide(MissionDevices& d, VisitReport& r) {
 }
 
 void Mission::save(MissionDevices& d, VisitReport& r) {
-  std::uint64_t t = 0;
   {
-    Timed timed(d.timing_clock, t);
+    hal::StageTimer timer(perf_, core::Stage::persistence, d.timing_clock);
     auto saved = store_.save(places_.database(), places_.map());
     if (saved) {
       r.saved_bytes = *saved;
@@ -276,20 +210,25 @@ void Mission::save(MissionDevices& d, VisitReport& r) {
       r.error = "persistence: " + saved.error().message;
     }
   }
-  perf_.record(core::Stage::persistence, t);
-  r.stage_ns[static_cast<std::size_t>(core::Stage::persistence)] += t;
+}
+
+void Mission::visit(MissionDevices& d, VisitReport& r) {
+  if (!acquire_data_set(d, r)) return;
+  if (!decide(d, r)) {
+    r.decision = Decision::failed;
+    return;
+  }
+  if (r.decision != Decision::ambiguous) save(d, r);
 }
 
 VisitReport Mission::run_visit(MissionDevices& d, const std::string& label) {
   VisitReport r;
   r.label = label;
   r.decision = Decision::failed;
-  if (!acquire_data_set(d, r)) return r;
-  if (!decide(d, r)) {
-    r.decision = Decision::failed;
-    return r;
-  }
-  if (r.decision != Decision::ambiguous) save(d, r);
+  const auto before = stage_totals(perf_);
+  visit(d, r);
+  const auto after = stage_totals(perf_);
+  for (std::size_t i = 0; i < core::kStageCount; ++i) r.stage_ns[i] = after[i] - before[i];
   return r;
 }
 

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "acquisition.hpp"
 #include "marvel/boards/board_config.hpp"
 #include "marvel/core/arena.hpp"
 #include "marvel/core/model/update.hpp"
@@ -68,7 +69,9 @@ struct VisitReport {
   std::uint32_t model_points = 0;  ///< Of the recognised or created model, after the update.
   std::uint32_t models = 0;        ///< In the database after the visit.
   std::uint64_t saved_bytes = 0;   ///< Database file size after the save (0: not saved).
-  std::array<std::uint64_t, core::kStageCount> stage_ns{};  ///< Time spent per stage.
+  /// Time spent per stage in this visit: what the visit booked into the mission's
+  /// PerfCounters (the difference of their totals), so each stage time is measured once.
+  std::array<std::uint64_t, core::kStageCount> stage_ns{};
 };
 
 /// Settings of the mission, from the board (and the thesis defaults).
@@ -86,9 +89,15 @@ struct MissionConfig {
 [[nodiscard]] std::expected<MissionConfig, std::string> mission_config_for(
     const boards::BoardConfig& board);
 
+/// The acquisition settings of a mission (views, timeouts).
+[[nodiscard]] AcquisitionSettings acquisition_settings(const MissionConfig& config) noexcept;
+
 /// Runs visits one after the other on the core arena of one profile. Keeps the current place
 /// (for the candidate selection of Ch. 6) and records every traversal in the topological map.
-/// Allocates while constructing and for report strings only; the stages work in the arena.
+/// Allocates while constructing (the stages work in the arena; the acquisition's image buffers
+/// are its own) and for report strings only. The views are acquired by one Acquisition
+/// (acquisition.hpp) whose per-view callback runs the matching, vertical edges and view
+/// assembly of each view as it arrives.
 class Mission {
  public:
   template <const core::CapacityProfile& P>
@@ -97,8 +106,8 @@ class Mission {
       : config_(config),
         builder_(arena, config.rig, config.data_set),
         places_(arena, config.places),
-        images_left_(arena.images.left.view(config.rig.image).value_or(core::ImageU8{})),
-        images_right_(arena.images.right.view(config.rig.image).value_or(core::ImageU8{})),
+        image_fits_(arena.images.left.view(config.rig.image).has_value()),
+        acquisition_(acquisition_settings(config), config.rig.image),
         store_(store),
         perf_(perf) {}
 
@@ -124,6 +133,7 @@ class Mission {
   }
 
  private:
+  void visit(MissionDevices& d, VisitReport& r);
   bool acquire_data_set(MissionDevices& d, VisitReport& r);
   bool decide(MissionDevices& d, VisitReport& r);
   void save(MissionDevices& d, VisitReport& r);
@@ -131,8 +141,8 @@ class Mission {
   MissionConfig config_;
   core::pipeline::DataSetBuilder builder_;
   core::pipeline::PlaceRecogniser places_;
-  core::ImageU8 images_left_;
-  core::ImageU8 images_right_;
+  bool image_fits_;  ///< The rig's image fits the capacity profile.
+  Acquisition acquisition_;
   ModelStore& store_;
   core::PerfCounters& perf_;
 };

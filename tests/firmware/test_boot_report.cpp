@@ -109,6 +109,36 @@ TEST_CASE("boot report of the host-sim board", "[firmware]") {
           std::get<marvel::boards::FileStorageConfig>(board->devices.storage).directory.string()));
 }
 
+TEST_CASE("boot report lists the buses and the devices on each", "[firmware]") {
+  const fs::path boards = fs::path(MARVEL_SOURCE_DIR) / "boards";
+  std::ostringstream out;
+  for (const char* name : {"hil-bench-can", "hil-bench-gpio", "host-sim"}) {
+    const auto board = marvel::boards::load_board(boards / name);
+    REQUIRE(board.has_value());
+    const auto arena = marvel::firmware::core_arena_info(board->capacity->name);
+    REQUIRE(arena.has_value());
+    std::ostringstream one;
+    marvel::firmware::write_boot_report(one, "9.9.9", *board, *arena);
+    const std::string report = one.str();
+    INFO(name << ":\n" << report);
+    const std::size_t buses = report.find("\nbuses\n");
+    const std::size_t devices = report.find("\ndevices\n");
+    REQUIRE(buses != std::string::npos);
+    REQUIRE(devices != std::string::npos);
+    CHECK(buses < devices);
+    const std::string section = report.substr(buses, devices - buses);
+    if (std::string_view(name) == "hil-bench-can") {
+      CHECK(contains(section,
+                     "  vcan0                 socketcan: interface vcan0; turntable mks-can node "
+                     "80, odometry odrive-can nodes 0/1"));
+      CHECK(contains(report, "mks-can: bus vcan0 (vcan0), node id 80"));
+      CHECK(contains(report, "odrive-can: bus vcan0 (vcan0), nodes 0/1"));
+    } else {
+      CHECK(contains(section, "\nbuses\n  (none)"));
+    }
+  }
+}
+
 TEST_CASE("the command line in-process: version, schema, usage and config errors", "[firmware]") {
   const auto run = [](std::initializer_list<const char*> args, std::string& out_text,
                       std::string& err_text) {

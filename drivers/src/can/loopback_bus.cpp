@@ -28,7 +28,8 @@ hal::Result<void> LoopbackEndpoint::add_filter(const CanFilter& filter) {
 }
 
 CanBusState LoopbackEndpoint::state() const noexcept {
-  return medium_.bus_off() ? CanBusState::bus_off : CanBusState::error_active;
+  if (medium_.bus_off()) return CanBusState::bus_off;
+  return medium_.error_passive() ? CanBusState::error_passive : CanBusState::error_active;
 }
 
 void LoopbackEndpoint::deliver(const CanFrame& frame) noexcept {
@@ -56,6 +57,16 @@ void LoopbackBus::set_bus_off(bool off) noexcept {
     } else {
       ++endpoint->counters_.restarts;
     }
+  }
+}
+
+void LoopbackBus::set_error_passive(bool passive) noexcept {
+  if (passive == error_passive_) return;
+  error_passive_ = passive;
+  if (!passive) return;
+  for (auto& endpoint : endpoints_) {
+    ++endpoint->counters_.error_passive;
+    ++endpoint->counters_.rx_errors;
   }
 }
 

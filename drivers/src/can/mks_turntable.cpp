@@ -73,10 +73,36 @@ double MksTurntable::degrees_for_axis(std::int64_t axis) const noexcept {
 hal::Result<void> MksTurntable::send(const CanFrame& frame) {
   if (auto sent = router_.bus().send(frame); !sent) {
     ++counters_.send_failures;
-    return std::unexpected(hal::Error::io_error);
+    // A bus that is off or closed says so (its report may still be queued: read it first);
+    // anything else is an I/O error.
+    (void)pump(now_ns_);
+    if (const auto bus = check_bus()) return std::unexpected(*bus);
+    return std::unexpected(sent.error() == hal::Error::fault ? hal::Error::fault
+                                                             : hal::Error::io_error);
   }
   ++counters_.commands_sent;
   return {};
+}
+
+std::optional<hal::Error> MksTurntable::check_bus() noexcept {
+  const CanBusState state = router_.bus().state();
+  if (state != last_bus_state_) {
+    if (state == CanBusState::bus_off) ++counters_.bus_off;
+    if (state == CanBusState::error_passive) ++counters_.error_passive;
+    last_bus_state_ = state;
+  }
+  if (state == CanBusState::bus_off) return hal::Error::fault;
+  if (state == CanBusState::closed) return hal::Error::closed;
+  return std::nullopt;
+}
+
+hal::Result<std::size_t> MksTurntable::pump(std::uint64_t now_ns) {
+  if (pumping_) return std::size_t{0};  // a send failing inside on_frame: no nested pump
+  pumping_ = true;
+  auto pumped = router_.pump(now_ns);
+  if (!pumped) pumped = router_.pump(now_ns);
+  pumping_ = false;
+  return pumped;
 }
 
 void MksTurntable::fail(hal::Error error) noexcept {
@@ -92,6 +118,7 @@ hal::Result<void> MksTurntable::home() {
   if (state_ == hal::TurntableState::moving || state_ == hal::TurntableState::homing) {
     return std::unexpected(hal::Error::busy);
   }
+  if (const auto bus = check_bus()) return std::unexpected(*bus);
   if (auto sent = send(mks::encode_command(config_.node_id, mks::kGoHome)); !sent) return sent;
   homed_ = false;  // until this homing completes
   state_ = hal::TurntableState::homing;
@@ -109,6 +136,7 @@ hal::Result<void> MksTurntable::move_to(double angle_deg) {
     return std::unexpected(hal::Error::not_ready);
   }
   if (state_ != hal::TurntableState::idle) return std::unexpected(hal::Error::busy);
+  if (const auto bus = check_bus()) return std::unexpected(*bus);
   const double target = wrap_degrees(angle_deg);
   const bool pulses = config_.position_mode == MksPositionMode::pulses;
   const std::int64_t units = pulses ? pulses_for(target) : axis_for(target);
@@ -226,7 +254,12 @@ hal::Result<void> MksTurntable::service(std::uint64_t now_ns) {
     next_poll_ns_ = now_ns + seconds_to_ns(config_.poll_period_s);
     deadlines_armed_ = true;
   }
-  const auto pumped = router_.pump(now_ns);
+  const auto pumped = pump(now_ns);
+  if (const auto bus = check_bus(); bus && operation_ != hal::TurntableState::idle) {
+    // Bus-off (or a closed bus) ends what was running at once: the drive cannot be reached.
+    fail(*bus);
+    return std::unexpected(*bus);
+  }
   if (!pumped && operation_ != hal::TurntableState::idle) {
     fail(hal::Error::io_error);
     return std::unexpected(hal::Error::io_error);

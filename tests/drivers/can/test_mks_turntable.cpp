@@ -180,16 +180,87 @@ TEST_CASE("MKS: a move that never completes times out") {
   REQUIRE(table->status().state == hal::TurntableState::fault);
 }
 
-TEST_CASE("MKS: bus-off makes commands fail with io_error; the bus restart recovers") {
+TEST_CASE("MKS: on a bus that is off, commands fail with fault; the bus restart recovers") {
   MksWorld world;
   auto table = can::MksTurntable::open(world.router, table_config()).value();
   world.medium.set_bus_off(true);
-  REQUIRE(table->home().error() == hal::Error::io_error);
-  REQUIRE(table->counters().send_failures == 1);
+  REQUIRE(table->home().error() == hal::Error::fault);
+  REQUIRE(table->bus_state() == can::CanBusState::bus_off);
+  REQUIRE(table->counters().bus_off == 1);
   REQUIRE(world.host.counters().bus_off == 1);
   world.medium.set_bus_off(false);
   REQUIRE(table->home().has_value());
   REQUIRE(hal::wait_until_idle(*table, world.clock, 10 * kSecond).has_value());
+  REQUIRE(table->counters().bus_off == 1);
+}
+
+TEST_CASE("MKS: bus-off during a move is the typed fault at the next service") {
+  const bool during_homing = GENERATE(false, true);
+  INFO((during_homing ? "homing" : "moving"));
+  MksWorld world;
+  auto table = can::MksTurntable::open(world.router, table_config()).value();
+  if (!during_homing) {
+    REQUIRE(table->home().has_value());
+    REQUIRE(hal::wait_until_idle(*table, world.clock, 10 * kSecond).has_value());
+    REQUIRE(table->move_to(180.0).has_value());
+  } else {
+    REQUIRE(table->home().has_value());
+  }
+  for (int i = 0; i < 20; ++i) {  // under way, acknowledged
+    world.clock.advance_ns(1'000'000);
+    REQUIRE(table->service(world.clock.now_ns()).has_value());
+  }
+  REQUIRE(table->status().state ==
+          (during_homing ? hal::TurntableState::homing : hal::TurntableState::moving));
+  world.medium.set_bus_off(true);
+  world.clock.advance_ns(1'000'000);
+  // The first service after the bus went off reports it: no waiting for a timeout.
+  REQUIRE(table->service(world.clock.now_ns()).error() == hal::Error::fault);
+  REQUIRE(table->status().state == hal::TurntableState::fault);
+  REQUIRE(table->status().last_fault == hal::Error::fault);
+  REQUIRE(table->counters().bus_off == 1);
+  REQUIRE(table->counters().timeouts == 0);
+  REQUIRE(table->move_to(90.0).error() == hal::Error::not_ready);
+  world.medium.set_bus_off(false);
+  world.drive.service(world.clock.now_ns());
+  REQUIRE(table->home().has_value());
+  REQUIRE(hal::wait_until_idle(*table, world.clock, 20 * kSecond).has_value());
+  REQUIRE(table->move_to(90.0).has_value());
+  REQUIRE(hal::wait_until_idle(*table, world.clock, 10 * kSecond).has_value());
+  REQUIRE(table->status().position_deg == Approx(90.0).margin(0.05));
+}
+
+TEST_CASE("MKS: bus-off reported by another driver's pump of the shared router faults the move") {
+  MksWorld world;
+  auto table = can::MksTurntable::open(world.router, table_config()).value();
+  REQUIRE(table->home().has_value());
+  REQUIRE(hal::wait_until_idle(*table, world.clock, 10 * kSecond).has_value());
+  REQUIRE(table->move_to(270.0).has_value());
+  REQUIRE(table->service(world.clock.now_ns()).has_value());
+  world.medium.set_bus_off(true);
+  REQUIRE(world.router.pump(world.clock.now_ns()).has_value());  // e.g. the odometry's read
+  REQUIRE(table->service(world.clock.now_ns()).error() == hal::Error::fault);
+}
+
+TEST_CASE("MKS: error-passive is counted and the move goes on") {
+  MksWorld world;
+  auto table = can::MksTurntable::open(world.router, table_config()).value();
+  REQUIRE(table->home().has_value());
+  REQUIRE(hal::wait_until_idle(*table, world.clock, 10 * kSecond).has_value());
+  REQUIRE(table->move_to(120.0).has_value());
+  REQUIRE(table->service(world.clock.now_ns()).has_value());
+  world.medium.set_error_passive(true);
+  REQUIRE(hal::wait_until_idle(*table, world.clock, 10 * kSecond).has_value());
+  REQUIRE(table->status().position_deg == Approx(120.0).margin(0.05));
+  REQUIRE(table->bus_state() == can::CanBusState::error_passive);
+  REQUIRE(table->counters().error_passive == 1);
+  REQUIRE(table->counters().bus_off == 0);
+  // Error-passive then bus-off: the fault.
+  REQUIRE(table->move_to(200.0).has_value());
+  REQUIRE(table->service(world.clock.now_ns()).has_value());
+  world.medium.set_bus_off(true);
+  REQUIRE(hal::wait_until_idle(*table, world.clock, 10 * kSecond).error() == hal::Error::fault);
+  REQUIRE(table->counters().bus_off == 1);
 }
 
 TEST_CASE("MKS: malformed replies are counted and ignored; fail statuses fault the move") {

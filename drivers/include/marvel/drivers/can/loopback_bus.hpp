@@ -58,6 +58,10 @@ class LoopbackBus {
   /// counted once per endpoint) or restarts it (state error_active, restarts counted).
   void set_bus_off(bool off) noexcept;
   [[nodiscard]] bool bus_off() const noexcept { return bus_off_; }
+  /// Puts the bus into error-passive (frames still flow; state() reads error_passive, counted
+  /// once per endpoint) or back to error-active. Bus-off takes precedence in state().
+  void set_error_passive(bool passive) noexcept;
+  [[nodiscard]] bool error_passive() const noexcept { return error_passive_; }
   /// Every frame sent after this is lost on the wire (no endpoint receives it).
   void set_silent(bool silent) noexcept { silent_ = silent; }
 
@@ -68,6 +72,7 @@ class LoopbackBus {
   void broadcast(const LoopbackEndpoint& sender, const CanFrame& frame) noexcept;
   std::vector<std::unique_ptr<LoopbackEndpoint>> endpoints_;
   bool bus_off_ = false;
+  bool error_passive_ = false;
   bool silent_ = false;
 };
 

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string_view>
 
 #include "marvel/drivers/can/can_router.hpp"
@@ -47,10 +48,16 @@ struct MksTurntableCounters {
   std::uint64_t unknown_command = 0;   ///< Replies to no command the driver uses: ignored.
   std::uint64_t unexpected_reply = 0;  ///< Well-formed replies out of place: ignored.
   std::uint64_t timeouts = 0;
-  std::uint64_t drive_faults = 0;  ///< Fail / end-limit statuses.
+  std::uint64_t drive_faults = 0;   ///< Fail / end-limit statuses.
+  std::uint64_t bus_off = 0;        ///< Bus-off transitions seen (each faults what was running).
+  std::uint64_t error_passive = 0;  ///< Error-passive transitions seen (frames still flow).
 };
 
 /// The driver state machine. Non-blocking; service() pumps the router and drives timeouts.
+/// Bus state: after every pump (its own or another driver's on the same router) the bus's
+/// controller state is read; bus-off fails a running home or move with Error::fault at that
+/// service() (home() and move_to() refuse with fault while the bus is off), a closed bus with
+/// Error::closed; error-passive is counted and the operation goes on (frames still flow).
 /// Angles: table degrees = motor revolutions / gear_ratio * 360; positions read back from the
 /// drive's encoder (0x31). Moves do not wrap through 360: a target in [0, 360) is reached
 /// directly, as the drive's absolute position commands do (cables do not wind up).
@@ -71,6 +78,8 @@ class MksTurntable final : public hal::Turntable, private CanFrameSink {
   [[nodiscard]] hal::TurntableStatus status() const noexcept override;
 
   [[nodiscard]] const MksTurntableCounters& counters() const noexcept { return counters_; }
+  /// The bus's controller state as last read (after the newest pump).
+  [[nodiscard]] CanBusState bus_state() const noexcept { return router_.bus().state(); }
 
   /// Pure conversions (exposed for tests): table angle <-> drive units.
   [[nodiscard]] std::int64_t pulses_for(double table_deg) const noexcept;
@@ -82,6 +91,11 @@ class MksTurntable final : public hal::Turntable, private CanFrameSink {
   void on_frame(const CanFrame& frame, std::uint64_t now_ns) noexcept override;
   hal::Result<void> send(const CanFrame& frame);
   void fail(hal::Error error) noexcept;
+  /// Pumps the router (once more after an error, which a socket reports once before the frames
+  /// queued behind it, e.g. the bus-off report before "network down"); then the bus check.
+  hal::Result<std::size_t> pump(std::uint64_t now_ns);
+  /// Counts state transitions; the error a bus-off (fault) or closed (closed) bus gives.
+  std::optional<hal::Error> check_bus() noexcept;
   void handle_reply(const mks::Reply& reply, std::uint64_t now_ns) noexcept;
 
   enum class Phase : std::uint8_t {
@@ -107,6 +121,8 @@ class MksTurntable final : public hal::Turntable, private CanFrameSink {
   std::uint64_t op_deadline_ns_ = 0;
   std::uint64_t reply_deadline_ns_ = 0;
   std::uint64_t next_poll_ns_ = 0;
+  CanBusState last_bus_state_ = CanBusState::error_active;
+  bool pumping_ = false;
   MksTurntableCounters counters_{};
 };
 

@@ -1,0 +1,138 @@
+// One 360-degree acquisition: homing, the allocation-free view loop, failures as plain data.
+#include "acquisition.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "marvel/hal/turntable_wait.hpp"
+
+namespace marvel::firmware {
+namespace {
+
+constinit LoopProbe g_probe{};
+
+}  // namespace
+
+void set_loop_probe(const LoopProbe& probe) noexcept { g_probe = probe; }
+
+std::string_view to_string(AcquisitionStage stage) noexcept {
+  switch (stage) {
+    case AcquisitionStage::home: return "home";
+    case AcquisitionStage::camera_start: return "camera start";
+    case AcquisitionStage::move: return "move";
+    case AcquisitionStage::capture: return "capture";
+    case AcquisitionStage::view_callback: return "view processing";
+  }
+  return "acquisition";
+}
+
+std::string AcquisitionFailure::describe() const {
+  std::string text;
+  if (view >= 0) {
+    char where[64];
+    std::snprintf(where, sizeof where, "view %d (%g deg): ", view, angle_deg);
+    text = where;
+  }
+  text += to_string(stage);
+  text += ": ";
+  text += hal::to_string(error);
+  return text;
+}
+
+Acquisition::Acquisition(const AcquisitionSettings& settings, core::ImageSize image)
+    : settings_(settings), image_(image) {
+  settings_.views = std::clamp(settings_.views, 1, kMaxViews);
+  const auto views = static_cast<std::size_t>(settings_.views);
+  const std::size_t pixels = image.pixels();
+  pixels_.assign(pixels * 2 * views, 0);
+  records_.resize(views);
+  for (std::size_t v = 0; v < views; ++v) {
+    std::uint8_t* left = pixels_.data() + 2 * v * pixels;
+    records_[v].left = core::ImageU8{left, image.width, image.height, image.width};
+    records_[v].right = core::ImageU8{left + pixels, image.width, image.height, image.width};
+  }
+}
+
+bool Acquisition::fail(AcquisitionStage stage, int view, double angle_deg,
+                       hal::Error error) noexcept {
+  failure_ = AcquisitionFailure{stage, view, angle_deg, error};
+  return false;
+}
+
+bool Acquisition::run(const AcquisitionDevices& d, ViewCallback on_view) {
+  acquired_ = 0;
+  failure_.reset();
+  odometry_failures_ = 0;
+  camera_counters_ = {};
+  home_ns_ = 0;
+  const hal::Clock& timing = d.timing_clock != nullptr ? *d.timing_clock : d.clock;
+  const std::uint64_t home_start = timing.now_ns();
+  if (auto homed = d.turntable.home(); !homed) {
+    return fail(AcquisitionStage::home, -1, 0.0, homed.error());
+  }
+  if (auto idle = hal::wait_until_idle(d.turntable, d.clock, settings_.home_timeout_ns,
+                                       settings_.poll_period_ns);
+      !idle) {
+    return fail(AcquisitionStage::home, -1, 0.0, idle.error());
+  }
+  home_ns_ = timing.now_ns() - home_start;
+  homed_deg_ = d.turntable.status().position_deg;
+  if (auto started = d.camera.start(); !started) {
+    return fail(AcquisitionStage::camera_start, -1, 0.0, started.error());
+  }
+  const bool complete = acquire_views(d, timing, on_view);
+  camera_counters_ = d.camera.counters();
+  (void)d.camera.stop();
+  return complete;
+}
+
+bool Acquisition::acquire_views(const AcquisitionDevices& d, const hal::Clock& timing,
+                                ViewCallback on_view) {
+  // From here to the probe's end: no allocation (storage was made by the constructor).
+  if (g_probe.begin != nullptr) g_probe.begin(g_probe.context);
+  bool complete = true;
+  for (int v = 0; v < settings_.views; ++v) {
+    const std::uint64_t start_ns = timing.now_ns();
+    const double angle = settings_.step_angle_deg * static_cast<double>(v);
+    AcquiredView& view = records_[static_cast<std::size_t>(v)];
+    // A move unless the table already stands on the view (view 0 right after homing).
+    if (v > 0 || std::fabs(d.turntable.status().position_deg - angle) > 1e-9) {
+      if (auto moved = d.turntable.move_to(angle); !moved) {
+        complete = fail(AcquisitionStage::move, v, angle, moved.error());
+        break;
+      }
+      if (auto idle = hal::wait_until_idle(d.turntable, d.clock, settings_.move_timeout_ns,
+                                           settings_.poll_period_ns);
+          !idle) {
+        complete = fail(AcquisitionStage::move, v, angle, idle.error());
+        break;
+      }
+    }
+    const auto frame = d.camera.capture(view.left, view.right, settings_.capture_timeout_ns);
+    if (!frame) {
+      complete = fail(AcquisitionStage::capture, v, angle, frame.error());
+      break;
+    }
+    view.index = v;
+    view.commanded_deg = angle;
+    view.reported_deg = d.turntable.status().position_deg;
+    view.frame = *frame;
+    if (d.odometry != nullptr) {
+      view.odometry = d.odometry->read();
+      if (!*view.odometry) ++odometry_failures_;
+    } else {
+      view.odometry.reset();
+    }
+    view.acquire_ns = timing.now_ns() - start_ns + (v == 0 ? home_ns_ : 0);
+    ++acquired_;
+    if (on_view && !on_view(view)) {
+      complete = fail(AcquisitionStage::view_callback, v, angle, hal::Error::fault);
+      break;
+    }
+  }
+  if (g_probe.end != nullptr) g_probe.end(g_probe.context, static_cast<int>(acquired_));
+  return complete;
+}
+
+}  // namespace marvel::firmware
