@@ -1,6 +1,23 @@
 # tests/hil: the hardware-in-the-loop bench in a virtual machine (label hil). Debian's kernel
 # boots under qemu with vivid, vcan and gpio-sim; the bench program plays the world inside it.
 # Without qemu or the kernel packages the tests exit 77 (skipped) and say why.
+
+# marvel-guarded: the firmware with the allocation guard armed over its acquisition loop (the
+# bench runs it instead of marvel); the same guard over the loop on the host, with the real
+# drivers on fake video nodes, simulated CAN nodes and scripted GPIO lines.
+marvel_library(marvel_hil_loop_guard
+  SOURCES guarded/loop_guard.cpp
+  INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/guarded"
+  PUBLIC_DEPS marvel_firmware marvel_alloc_guard)
+marvel_executable(marvel-guarded SOURCES guarded/main.cpp DEPS marvel_hil_loop_guard)
+if(TARGET marvel_sim_devices)
+  marvel_test(test_guarded_loop
+    SOURCES guarded/test_guarded_loop.cpp ${PROJECT_SOURCE_DIR}/tests/drivers/v4l2/fake_v4l2.cpp
+    DEPS marvel_hil_loop_guard marvel_sim_devices marvel_sim
+    LABELS integration)
+  target_include_directories(test_guarded_loop PRIVATE ${PROJECT_SOURCE_DIR}/tests/drivers/v4l2)
+endif()
+
 pkg_check_modules(MARVEL_HIL_GPIOD IMPORTED_TARGET libgpiod)
 if(NOT MARVEL_HIL_GPIOD_FOUND)
   message(STATUS "hil: libgpiod not found, the HIL bench is not built")
@@ -70,21 +87,28 @@ endfunction()
 
 marvel_hil_vm_test(kernel-drivers SCRIPT selftest.sh BINS marvel-hil-bench TIMEOUT 120)
 
-# marvel_hil_acquire_test(<name> BOARD <board> [FAULT f] [EXPECT text] [TIMEOUT s])
-# `marvel --acquire` through the kernel drivers while the bench plays the world.
+# marvel_hil_acquire_test(<name> BOARD <board> [FAULT f] [EXPECT text] [GUARD text] [TIMEOUT s])
+# `marvel-guarded --acquire` (the firmware with the allocation guard over its acquisition loop)
+# through the kernel drivers while the bench plays the world. GUARD: the guard's line the
+# firmware must print (default: no allocation in all 8 views).
+set(MARVEL_HIL_GUARD_CLEAN "allocation guard: 0 allocations in the acquisition loop (")
 function(marvel_hil_acquire_test name)
-  cmake_parse_arguments(ARG "" "BOARD;FAULT;EXPECT;TIMEOUT" "" ${ARGN})
+  cmake_parse_arguments(ARG "" "BOARD;FAULT;EXPECT;GUARD;TIMEOUT" "" ${ARGN})
   if(NOT ARG_FAULT)
     set(ARG_FAULT none)
+  endif()
+  if(NOT ARG_GUARD)
+    set(ARG_GUARD "${MARVEL_HIL_GUARD_CLEAN}8 views)")
   endif()
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 240)
   endif()
   math(EXPR firmware_timeout "${ARG_TIMEOUT} - 30")
   marvel_hil_vm_test(${name} SCRIPT acquire.sh TIMEOUT ${ARG_TIMEOUT}
-    BINS marvel-hil-bench marvel
+    BINS marvel-hil-bench marvel-guarded
     FILES "${PROJECT_SOURCE_DIR}/boards=/hil/boards" "${MARVEL_HIL_SEQUENCE}=/hil/sequence"
     ENV "HIL_BOARD=${ARG_BOARD}" "HIL_FAULT=${ARG_FAULT}" "HIL_EXPECT=${ARG_EXPECT}"
+        "HIL_GUARD=${ARG_GUARD}" "HIL_FIRMWARE=marvel-guarded"
         "HIL_FW_TIMEOUT=${firmware_timeout}"
     FIXTURES hil_sequence)
 endfunction()
@@ -93,13 +117,14 @@ marvel_hil_acquire_test(acquire-can BOARD hil-bench-can)
 marvel_hil_acquire_test(acquire-gpio BOARD hil-bench-gpio)
 
 # Faults: each ends in its typed error (or, for transient ones, counters) within its timeout.
-# EXPECT lists the firmware's error line, alternatives separated by '|'.
+# EXPECT lists the firmware's error line, alternatives separated by '|'. Where the fault stops
+# the acquisition inside the loop, the guard covered the views before it.
 marvel_hil_acquire_test(fault-camera-stops BOARD hil-bench-can FAULT camera-stops
-  EXPECT "capture: fault")
+  EXPECT "capture: fault" GUARD "${MARVEL_HIL_GUARD_CLEAN}")
 marvel_hil_acquire_test(fault-camera-errors BOARD hil-bench-can FAULT camera-errors)
 marvel_hil_acquire_test(fault-can-bus-off BOARD hil-bench-can FAULT can-bus-off
-  EXPECT "move: fault|move: io_error|move: closed")
+  EXPECT "move: fault (CAN bus bus-off" GUARD "${MARVEL_HIL_GUARD_CLEAN}")
 marvel_hil_acquire_test(fault-drive-never-homes BOARD hil-bench-can FAULT drive-never-homes
-  EXPECT "home: timeout")
+  EXPECT "home: timeout" GUARD "allocation guard: the acquisition loop did not run")
 marvel_hil_acquire_test(fault-home-never-triggers BOARD hil-bench-gpio FAULT home-never-triggers
-  EXPECT "home: timeout|home: fault")
+  EXPECT "home: timeout|home: fault" GUARD "allocation guard: the acquisition loop did not run")

@@ -84,6 +84,13 @@ hal::Result<void> MksTurntable::send(const CanFrame& frame) {
   return {};
 }
 
+std::optional<hal::Error> MksTurntable::check_bus_before_command() noexcept {
+  // A bus already in trouble may have its report queued behind the error it gave: read it.
+  const CanBusState state = router_.bus().state();
+  if (state == CanBusState::bus_off || state == CanBusState::closed) (void)pump(now_ns_);
+  return check_bus();
+}
+
 std::optional<hal::Error> MksTurntable::check_bus() noexcept {
   const CanBusState state = router_.bus().state();
   if (state != last_bus_state_) {
@@ -118,7 +125,7 @@ hal::Result<void> MksTurntable::home() {
   if (state_ == hal::TurntableState::moving || state_ == hal::TurntableState::homing) {
     return std::unexpected(hal::Error::busy);
   }
-  if (const auto bus = check_bus()) return std::unexpected(*bus);
+  if (const auto bus = check_bus_before_command()) return std::unexpected(*bus);
   if (auto sent = send(mks::encode_command(config_.node_id, mks::kGoHome)); !sent) return sent;
   homed_ = false;  // until this homing completes
   state_ = hal::TurntableState::homing;
@@ -136,7 +143,7 @@ hal::Result<void> MksTurntable::move_to(double angle_deg) {
     return std::unexpected(hal::Error::not_ready);
   }
   if (state_ != hal::TurntableState::idle) return std::unexpected(hal::Error::busy);
-  if (const auto bus = check_bus()) return std::unexpected(*bus);
+  if (const auto bus = check_bus_before_command()) return std::unexpected(*bus);
   const double target = wrap_degrees(angle_deg);
   const bool pulses = config_.position_mode == MksPositionMode::pulses;
   const std::int64_t units = pulses ? pulses_for(target) : axis_for(target);

@@ -163,7 +163,8 @@ hal::Result<bool> SocketCanBus::receive(CanFrame& out) {
       if (errno == EINTR) continue;
       if (errno == EAGAIN || errno == EWOULDBLOCK) return false;
       if (errno == ENETDOWN) {
-        state_ = CanBusState::closed;
+        // A controller that went bus-off and was then taken down stays bus-off (the cause).
+        if (state_ != CanBusState::bus_off) state_ = CanBusState::closed;
         return std::unexpected(hal::Error::closed);
       }
       return std::unexpected(hal::Error::io_error);

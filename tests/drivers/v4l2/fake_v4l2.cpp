@@ -264,7 +264,7 @@ int FakeV4l2System::poll(std::span<drivers::v4l2::V4l2Node* const> nodes, std::s
         s.stream_start_ns + s.spec.offset_ns + std::uint64_t{s.next_frame} * s.spec.period_ns;
     if (t < s.stall_at_ns && t < wake) wake = t;
   }
-  if (wake > now) clock_.advance_ns(wake - now);
+  if (wake > now) clock_.sleep_until_ns(wake);
   return check();
 }
 

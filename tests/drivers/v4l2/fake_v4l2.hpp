@@ -1,4 +1,4 @@
-// FakeV4l2System: scripted video nodes behind the V4L2 camera's ioctl layer, on a SimClock.
+// FakeV4l2System: scripted video nodes behind the V4L2 camera's ioctl layer, on a simulated clock.
 #pragma once
 
 #include <cstdint>
@@ -11,7 +11,7 @@
 
 #include "marvel/core/image.hpp"
 #include "marvel/drivers/v4l2/v4l2_io.hpp"
-#include "marvel/sim/sim_clock.hpp"
+#include "marvel/hal/clock.hpp"
 
 namespace marvel::test {
 
@@ -81,7 +81,9 @@ struct FakeNodeState {
 
 class FakeV4l2System final : public drivers::v4l2::V4l2System {
  public:
-  explicit FakeV4l2System(sim::SimClock& clock) : clock_(clock) {}
+  /// `clock`: a simulated clock (sim::SimClock, sim::devices::SimDeviceClock); poll() sleeps on
+  /// it until the next frame is due.
+  explicit FakeV4l2System(hal::Clock& clock) : clock_(clock) {}
 
   /// Adds a node; the reference stays valid for the system's life.
   FakeNodeState& add(FakeNodeSpec spec);
@@ -93,13 +95,13 @@ class FakeV4l2System final : public drivers::v4l2::V4l2System {
            std::uint64_t timeout_ns) noexcept override;
 
   int eintr_poll = 0;  ///< The next this-many polls fail with EINTR.
-  [[nodiscard]] sim::SimClock& clock() noexcept { return clock_; }
+  [[nodiscard]] hal::Clock& clock() noexcept { return clock_; }
 
   /// Captures every frame of `node` due at the clock's time.
   void advance(FakeNodeState& node) noexcept;
 
  private:
-  sim::SimClock& clock_;
+  hal::Clock& clock_;
   std::vector<std::unique_ptr<FakeNodeState>> nodes_;
 };
 

@@ -589,6 +589,7 @@ struct Captured {
   std::vector<imageio::Image8> right;
   std::vector<std::optional<sim::ViewOdometry>> odometry;
   std::map<std::string, std::uint64_t> counters;  ///< [counters] of acquisition.toml
+  int odometry_readings = 0;  ///< Views of acquisition.toml with an odometry pose.
   std::string source;
 };
 
@@ -620,6 +621,7 @@ BenchResult<Captured> read_captured(const std::filesystem::path& out, int views)
     return std::unexpected(manifest.string() + ": not found (the acquisition is incomplete)");
   }
   for (std::string line; std::getline(m, line);) {
+    if (line.rfind("odometry_x_m = ", 0) == 0) ++c.odometry_readings;
     for (const char* key : {"pairs", "dropped_frames", "error_frames", "timeouts"}) {
       const std::string prefix = std::string(key) + " = ";
       if (line.rfind(prefix, 0) == 0) {
@@ -881,6 +883,12 @@ int run_acquire_bench(const AcquireBenchOptions& options) {
             "the acquisition counted " + std::to_string(captured->counters["error_frames"]) +
                 " error frames and " + std::to_string(captured->counters["dropped_frames"]) +
                 " dropped frames");
+      }
+      if (odometry) {
+        log.check(captured->odometry_readings == view_count,
+                  "the firmware read its odometry at " +
+                      std::to_string(captured->odometry_readings) + " of " +
+                      std::to_string(view_count) + " views (acquisition.toml)");
       }
       // The firmware's capture nodes, found by QUERYCAP, named in its log.
       for (const auto* w : {&*left, &*right}) {

@@ -96,6 +96,8 @@ class MksTurntable final : public hal::Turntable, private CanFrameSink {
   hal::Result<std::size_t> pump(std::uint64_t now_ns);
   /// Counts state transitions; the error a bus-off (fault) or closed (closed) bus gives.
   std::optional<hal::Error> check_bus() noexcept;
+  /// check_bus() for home() and move_to(), after reading what a bus in trouble still queued.
+  std::optional<hal::Error> check_bus_before_command() noexcept;
   void handle_reply(const mks::Reply& reply, std::uint64_t now_ns) noexcept;
 
   enum class Phase : std::uint8_t {
