@@ -81,6 +81,36 @@ struct CodeCounts {
   std::uint32_t positive = 0, negative = 0, horizontal = 0, weak = 0;
 };
 
+/// A 64-pixel word of a bit plane; may alias the float row buffer the planes live in. Bit planes
+/// are also written and read bytewise (byte i of a word = pixels 8i..8i+7), and the seed scan of
+/// the linking finds the first marked byte of a word from its low end: little-endian words.
+using BitWord = std::uint64_t __attribute__((may_alias));
+static_assert(std::endian::native == std::endian::little, "the bit planes assume little-endian");
+
+/// Words of one bit plane of a row of `width` pixels.
+constexpr int bit_plane_words(int width) noexcept { return (width + 63) / 64; }
+/// Words of all bit planes of a run (14 planes, each with a clear word before it, and one
+/// after the last): at most 1.75 * width + 240 bytes, which the padded-row buffer always holds
+/// (4 * (width + 2 * kMaxKernelRadius) bytes or more).
+constexpr int bit_plane_total_words(int width) noexcept {
+  return 14 * (bit_plane_words(width) + 1) + 1;
+}
+/// The bit planes in the padded-row buffer (free once the row pass is done), 8-byte aligned.
+BitWord* bit_plane_base(std::span<float> row) noexcept {
+  const auto at = reinterpret_cast<std::uintptr_t>(row.data());
+  return reinterpret_cast<BitWord*>((at + 7u) & ~static_cast<std::uintptr_t>(7u));
+}
+static_assert(8 * bit_plane_total_words(1) + 8 <= 4 * (1 + 2 * kMaxKernelRadius));
+
+/// Byte i of kSpreadBits[b] is bit i of b (0 or 1): eight pixels' flags from eight bits.
+constexpr std::array<std::uint64_t, 256> kSpreadBits = [] {
+  std::array<std::uint64_t, 256> t{};
+  for (unsigned b = 0; b < 256; ++b) {
+    for (unsigned i = 0; i < 8; ++i) t[b] |= static_cast<std::uint64_t>((b >> i) & 1u) << (8 * i);
+  }
+  return t;
+}();
+
 // The kernels, once for the baseline instruction set and, on x86-64, once for AVX2 (chosen at
 // run time; no FMA, so both give the same bytes).
 namespace baseline {
@@ -88,21 +118,25 @@ namespace baseline {
 }  // namespace baseline
 #if defined(__x86_64__)
 #pragma GCC push_options
-#pragma GCC target("avx2")
+#pragma GCC target("avx2,popcnt")
+#define MARVEL_EDGES_AVX2 1
 namespace avx2 {
 #include "edges_kernels.hpp"  // NOLINT(bugprone-suspicious-include)
 }  // namespace avx2
+#undef MARVEL_EDGES_AVX2
 #pragma GCC pop_options
 
-/// AVX2 usable: the CPU has it (CPUID 7.EBX bit 5) and the OS saves the YMM state (XGETBV).
+/// AVX2 usable: the CPU has it (CPUID 7.EBX bit 5) and POPCNT (CPUID 1.ECX bit 23), and the OS
+/// saves the YMM state (XGETBV).
 bool avx2_usable() noexcept {
   std::uint32_t a = 0, b = 0, c = 0, d = 0;
   __asm__("cpuid" : "=a"(a), "=b"(b), "=c"(c), "=d"(d) : "a"(0u), "c"(0u));
   if (a < 7u) return false;
   __asm__("cpuid" : "=a"(a), "=b"(b), "=c"(c), "=d"(d) : "a"(1u), "c"(0u));
+  const bool popcnt = ((c >> 23) & 1u) != 0u;
   const bool osxsave = ((c >> 27) & 1u) != 0u;
   const bool avx = ((c >> 28) & 1u) != 0u;
-  if (!osxsave || !avx) return false;
+  if (!popcnt || !osxsave || !avx) return false;
   std::uint32_t lo = 0, hi = 0;
   __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0u));
   if ((lo & 6u) != 6u) return false;
@@ -142,28 +176,32 @@ constexpr unsigned pack_steps(bool dy) {
 constexpr unsigned kDxPacked = pack_steps(false);
 constexpr unsigned kDyPacked = pack_steps(true);
 
-/// Links the marked pixels into 8-connected contours ordered by arc length. Seeds in raster
-/// order; from each seed two walks (the first reversed), always to the first unvisited marked
-/// neighbour in kNeighbours order.
+/// Links the marked pixels into 8-connected contours ordered by arc length; `pending` is 1
+/// exactly where a code is set and is consumed. Seeds in raster order; from each seed two walks
+/// (the first reversed), always to the first unvisited marked neighbour in kNeighbours order.
 void link_contours(const EdgeMaps& maps, ImageU8 pending, std::uint32_t scale,
                    Bounded<EdgePoint>& points, Bounded<EdgeContour>& contours,
                    EdgeStats& st) noexcept {
   const int w = maps.codes.width();
   const int h = maps.codes.height();
-  // pending = marked and not yet linked; the seed scan skips eight clear bytes at a time.
-  for (int y = 0; y < h; ++y) {
-    const std::uint8_t* __restrict c = maps.codes.row(y).data();
-    std::uint8_t* __restrict v = pending.row(y).data();
-    for (int x = 0; x < w; ++x) v[x] = c[x] != 0 ? 1 : 0;
-  }
+  if (w <= 0 || h <= 0) return;
+  // Plain copies of the planes' pointers and strides: the byte stores into the pending plane
+  // may alias anything in memory, values held in locals they cannot.
+  std::uint8_t* const pend = pending.row(0).data();
+  const std::ptrdiff_t ps = pending.stride();
+  const std::uint8_t* const codes = maps.codes.row(0).data();
+  const std::ptrdiff_t cs = maps.codes.stride();
+  const float* const subs = maps.subpixel_dx.row(0).data();
+  const std::ptrdiff_t ss = maps.subpixel_dx.stride();
+  const auto sc = static_cast<std::uint8_t>(scale);
   // Bit i: neighbour kNeighbours[i] of (x, y) is pending (one branch-free load each inside
   // the image, checked one by one on its border).
-  const std::ptrdiff_t stride = pending.stride();
-  auto free_neighbours = [&](int x, int y) -> unsigned {
-    if (x > 0 && y > 0 && x + 1 < w && y + 1 < h) {
-      const std::uint8_t* m = &pending(x, y);
-      const std::uint8_t* u = m - stride;
-      const std::uint8_t* d = m + stride;
+  const auto free_neighbours = [=](int x, int y) -> unsigned {
+    const std::uint8_t* m = pend + y * ps + x;
+    if (static_cast<unsigned>(x - 1) < static_cast<unsigned>(w - 2) &&
+        static_cast<unsigned>(y - 1) < static_cast<unsigned>(h - 2)) {
+      const std::uint8_t* u = m - ps;
+      const std::uint8_t* d = m + ps;
       return static_cast<unsigned>(m[1] | d[0] << 1 | m[-1] << 2 | u[0] << 3 | d[1] << 4 |
                                    d[-1] << 5 | u[-1] << 6 | u[1] << 7);
     }
@@ -171,42 +209,47 @@ void link_contours(const EdgeMaps& maps, ImageU8 pending, std::uint32_t scale,
     for (std::size_t i = 0; i < kNeighbours.size(); ++i) {
       const int nx = x + kNeighbours[i].dx;
       const int ny = y + kNeighbours[i].dy;
-      if (nx >= 0 && ny >= 0 && nx < w && ny < h && pending(nx, ny) != 0) bits |= 1u << i;
+      if (nx >= 0 && ny >= 0 && nx < w && ny < h && pend[ny * ps + nx] != 0) bits |= 1u << i;
     }
     return bits;
   };
-  auto make_point = [&](int x, int y, std::uint32_t id) {
+  const auto make_point = [=](int x, int y, std::uint32_t id) {
     EdgePoint e;
-    e.x_px = static_cast<float>(x) + maps.subpixel_dx(x, y);
+    e.x_px = static_cast<float>(x) + subs[y * ss + x];
     e.y_px = static_cast<std::int16_t>(y);
-    e.sign = static_cast<EdgeSign>(maps.codes(x, y) - 1);
-    e.scale = static_cast<std::uint8_t>(scale);
+    e.sign = static_cast<EdgeSign>(codes[y * cs + x] - 1);
+    e.scale = sc;
     e.contour = id;
     e.x_pixel = static_cast<std::int16_t>(x);
     return e;
   };
+  std::uint32_t kept_points = 0, kept_contours = 0, dropped_points = 0, dropped_contours = 0;
   for (int y0 = 0; y0 < h; ++y0) {
-    const std::uint8_t* pending_row = pending.row(y0).data();
+    const std::uint8_t* pending_row = pend + y0 * ps;
     for (int x0 = 0; x0 < w; ++x0) {
-      if ((x0 & 7) == 0 && x0 + 8 <= w) {
+      // The next pending pixel from x0 on, eight bytes at a time (the row is re-read after
+      // every contour, whose walk may have consumed pixels of it).
+      if (x0 + 8 <= w) {
         std::uint64_t word = 0;
         std::memcpy(&word, pending_row + x0, sizeof word);
         if (word == 0) {
           x0 += 7;
           continue;
         }
+        x0 += std::countr_zero(word) / 8;
+      } else if (pending_row[x0] == 0) {
+        continue;
       }
-      if (pending_row[x0] == 0) continue;
       const auto id = static_cast<std::uint32_t>(contours.size());
       const std::size_t start = points.size();
-      pending(x0, y0) = 0;
+      pend[y0 * ps + x0] = 0;
       if (contours.full() || !points.push(make_point(x0, y0, id))) {
         // No room: the pixel is consumed and counted; its neighbours are counted as they come.
         if (contours.full()) {
-          ++st.contours_dropped;
+          ++dropped_contours;
           points.count_dropped(1);
         }
-        ++st.points_dropped;
+        ++dropped_points;
         continue;
       }
       std::uint32_t count = 1;
@@ -219,21 +262,24 @@ void link_contours(const EdgeMaps& maps, ImageU8 pending, std::uint32_t scale,
           const int i = std::countr_zero(free);
           cx += static_cast<int>((kDxPacked >> (2 * i)) & 3u) - 1;
           cy += static_cast<int>((kDyPacked >> (2 * i)) & 3u) - 1;
-          pending(cx, cy) = 0;
+          pend[cy * ps + cx] = 0;
           if (!points.push(make_point(cx, cy, id))) {
-            ++st.points_dropped;
+            ++dropped_points;
             break;
           }
           ++count;
         }
         if (pass == 0) std::reverse(points.begin() + start, points.begin() + start + count);
       }
-      contours.push(
-          EdgeContour{static_cast<std::uint32_t>(start), count, static_cast<std::uint8_t>(scale)});
-      ++st.contours;
-      st.points += count;
+      contours.push(EdgeContour{static_cast<std::uint32_t>(start), count, sc});
+      ++kept_contours;
+      kept_points += count;
     }
   }
+  st.contours += kept_contours;
+  st.points += kept_points;
+  st.points_dropped += dropped_points;
+  st.contours_dropped += dropped_contours;
 }
 
 bool covers(ImageSize need, int w, int h) noexcept { return w >= need.width && h >= need.height; }

@@ -10,37 +10,45 @@ using IV = std::int32_t __attribute__((vector_size(32)));
 using U8V = std::uint8_t __attribute__((vector_size(8)));
 constexpr int kLanes = 8;
 
+[[gnu::always_inline]] inline FV load_fv(const float* p) noexcept {
+  FV v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
 /// out[x] = taps[0] * c[x] + sum_t taps[t] * (lo[t][x] + hi[t][x]), t = 1..radius, summed in
 /// that order (the same bytes whatever the vector width). The one filter loop of both passes:
 /// blocks of four vectors stay in registers across all taps.
 void symmetric_fir(float* __restrict out, const float* __restrict c, const float* const* lo,
                    const float* const* hi, const GaussKernel& k, int n) noexcept {
   const float g0 = k.taps[0];
-  const auto load = [](const float* p) {
-    FV v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
-  };
   constexpr int kBlock = 4 * kLanes;
   int x = 0;
   for (; x + kBlock <= n; x += kBlock) {
-    FV a0 = g0 * load(c + x);
-    FV a1 = g0 * load(c + x + kLanes);
-    FV a2 = g0 * load(c + x + 2 * kLanes);
-    FV a3 = g0 * load(c + x + 3 * kLanes);
+    FV a0 = g0 * load_fv(c + x);
+    FV a1 = g0 * load_fv(c + x + kLanes);
+    FV a2 = g0 * load_fv(c + x + 2 * kLanes);
+    FV a3 = g0 * load_fv(c + x + 3 * kLanes);
     for (int t = 1; t <= k.radius; ++t) {
       const float gt = k.taps[static_cast<std::size_t>(t)];
       const float* l = lo[t] + x;
       const float* hh = hi[t] + x;
-      a0 = a0 + gt * (load(l) + load(hh));
-      a1 = a1 + gt * (load(l + kLanes) + load(hh + kLanes));
-      a2 = a2 + gt * (load(l + 2 * kLanes) + load(hh + 2 * kLanes));
-      a3 = a3 + gt * (load(l + 3 * kLanes) + load(hh + 3 * kLanes));
+      a0 = a0 + gt * (load_fv(l) + load_fv(hh));
+      a1 = a1 + gt * (load_fv(l + kLanes) + load_fv(hh + kLanes));
+      a2 = a2 + gt * (load_fv(l + 2 * kLanes) + load_fv(hh + 2 * kLanes));
+      a3 = a3 + gt * (load_fv(l + 3 * kLanes) + load_fv(hh + 3 * kLanes));
     }
     std::memcpy(out + x, &a0, sizeof a0);
     std::memcpy(out + x + kLanes, &a1, sizeof a1);
     std::memcpy(out + x + 2 * kLanes, &a2, sizeof a2);
     std::memcpy(out + x + 3 * kLanes, &a3, sizeof a3);
+  }
+  for (; x + kLanes <= n; x += kLanes) {
+    FV a = g0 * load_fv(c + x);
+    for (int t = 1; t <= k.radius; ++t) {
+      a = a + k.taps[static_cast<std::size_t>(t)] * (load_fv(lo[t] + x) + load_fv(hi[t] + x));
+    }
+    std::memcpy(out + x, &a, sizeof a);
   }
   for (; x < n; ++x) {
     float a = g0 * c[x];
@@ -51,9 +59,10 @@ void symmetric_fir(float* __restrict out, const float* __restrict c, const float
   }
 }
 
-/// smooth_x = G * I along the rows (I resampled vertically by `shift` rows), then
-/// second_x = G * smooth_x along the columns; borders replicated.
-void smooth(ConstImageU8 image, const GaussKernel& k, float shift, const EdgeScratch& s) noexcept {
+/// smooth_x = G * I along the rows (I resampled vertically by `shift` rows), borders
+/// replicated; uses s.row as the padded row.
+void smooth_rows(ConstImageU8 image, const GaussKernel& k, float shift,
+                 const EdgeScratch& s) noexcept {
   const int w = image.width();
   const int h = image.height();
   const int r = k.radius;
@@ -84,42 +93,44 @@ void smooth(ConstImageU8 image, const GaussKernel& k, float shift, const EdgeScr
     }
     symmetric_fir(s.smooth_x.row(y).data(), c, lo.data(), hi.data(), k, w);
   }
-  for (int y = 0; y < h; ++y) {
-    for (int t = 1; t <= r; ++t) {
-      lo[static_cast<std::size_t>(t)] = s.smooth_x.row(std::max(y - t, 0)).data();
-      hi[static_cast<std::size_t>(t)] = s.smooth_x.row(std::min(y + t, h - 1)).data();
-    }
-    symmetric_fir(s.second_x.row(y).data(), s.smooth_x.row(y).data(), lo.data(), hi.data(), k, w);
-  }
 }
 
-/// response = the Laplacian of second_x by fourth-order second differences along x and y,
-/// (16 (s[-1] + s[1]) - (s[-2] + s[2]) - 30 s[0]) / 12 each (borders replicated). The 3-point
-/// second difference would differ from del^2 G by 5.4% (rms) at w = 4; this one by 1.6%.
-void laplacian(const EdgeScratch& s, int w, int h) noexcept {
-  constexpr float kTwelfth = 1.0f / 12.0f;
-  for (int y = 0; y < h; ++y) {
-    const float* __restrict m = s.second_x.row(y).data();
-    const float* __restrict u1 = s.second_x.row(std::max(y - 1, 0)).data();
-    const float* __restrict u2 = s.second_x.row(std::max(y - 2, 0)).data();
-    const float* __restrict d1 = s.second_x.row(std::min(y + 1, h - 1)).data();
-    const float* __restrict d2 = s.second_x.row(std::min(y + 2, h - 1)).data();
-    float* __restrict out = s.response.row(y).data();
-    const auto at = [&](int x, int l2, int l1, int r1, int r2) {
-      const float c = 30.0f * m[x];
-      const float lx = (16.0f * (m[l1] + m[r1]) - (m[l2] + m[r2])) - c;
-      const float ly = (16.0f * (u1[x] + d1[x]) - (u2[x] + d2[x])) - c;
-      return (lx + ly) * kTwelfth;
-    };
-    const auto border = [&](int x) {
-      return at(x, std::max(x - 2, 0), std::max(x - 1, 0), std::min(x + 1, w - 1),
-                std::min(x + 2, w - 1));
-    };
-    int x = 0;
-    for (; x < std::min(2, w); ++x) out[x] = border(x);
-    for (; x + 2 < w; ++x) out[x] = at(x, x - 2, x - 1, x + 1, x + 2);
-    for (; x < w; ++x) out[x] = border(x);
+/// second_x row y = G * smooth_x along the columns (borders replicated).
+void smooth_column_row(const EdgeScratch& s, const GaussKernel& k, int y, int w, int h) noexcept {
+  std::array<const float*, kTaps> lo{};
+  std::array<const float*, kTaps> hi{};
+  for (int t = 1; t <= k.radius; ++t) {
+    lo[static_cast<std::size_t>(t)] = s.smooth_x.row(std::max(y - t, 0)).data();
+    hi[static_cast<std::size_t>(t)] = s.smooth_x.row(std::min(y + t, h - 1)).data();
   }
+  symmetric_fir(s.second_x.row(y).data(), s.smooth_x.row(y).data(), lo.data(), hi.data(), k, w);
+}
+
+/// response row y = the Laplacian of second_x by fourth-order second differences along x and
+/// y, (16 (s[-1] + s[1]) - (s[-2] + s[2]) - 30 s[0]) / 12 each (borders replicated). The
+/// 3-point second difference would differ from del^2 G by 5.4% (rms) at w = 4; this one by 1.6%.
+void laplacian_row(const EdgeScratch& s, int y, int w, int h) noexcept {
+  constexpr float kTwelfth = 1.0f / 12.0f;
+  const float* __restrict m = s.second_x.row(y).data();
+  const float* __restrict u1 = s.second_x.row(std::max(y - 1, 0)).data();
+  const float* __restrict u2 = s.second_x.row(std::max(y - 2, 0)).data();
+  const float* __restrict d1 = s.second_x.row(std::min(y + 1, h - 1)).data();
+  const float* __restrict d2 = s.second_x.row(std::min(y + 2, h - 1)).data();
+  float* __restrict out = s.response.row(y).data();
+  const auto at = [&](int x, int l2, int l1, int r1, int r2) {
+    const float c = 30.0f * m[x];
+    const float lx = (16.0f * (m[l1] + m[r1]) - (m[l2] + m[r2])) - c;
+    const float ly = (16.0f * (u1[x] + d1[x]) - (u2[x] + d2[x])) - c;
+    return (lx + ly) * kTwelfth;
+  };
+  const auto border = [&](int x) {
+    return at(x, std::max(x - 2, 0), std::max(x - 1, 0), std::min(x + 1, w - 1),
+              std::min(x + 2, w - 1));
+  };
+  int x = 0;
+  for (; x < std::min(2, w); ++x) out[x] = border(x);
+  for (; x + 2 < w; ++x) out[x] = at(x, x - 2, x - 1, x + 1, x + 2);
+  for (; x < w; ++x) out[x] = border(x);
 }
 
 /// Lane-wise helpers shared by the scalar (border) and vector (interior) classification, so
@@ -141,151 +152,286 @@ using MaskOf = std::conditional_t<std::is_same_v<V, float>, int, IV>;
 [[gnu::always_inline]] inline IV select(IV m, IV a, IV b) noexcept { return m ? a : b; }
 [[gnu::always_inline]] inline FV select(IV m, FV a, FV b) noexcept { return m ? a : b; }
 
-/// What pixels are, from the response at them (c) and at their 4-neighbours; a neighbour
-/// missing at the image border has its flag clear and its value equal to c.
-template <class V>
-struct PixelEdges {
-  MaskOf<V> code;  ///< ZeroCrossingCode.
-  MaskOf<V> weak;  ///< Non-zero when a candidate failed the contrast threshold.
-  V dx;            ///< Sub-pixel x offset of the row crossing, [-0.5, 0.5]; 0 when none.
+/// Bit i = lane i of a vector mask (lanes 0 or -1).
+[[gnu::always_inline]] inline unsigned lane_bits(IV m) noexcept {
+#if defined(MARVEL_EDGES_AVX2)
+  FV f;
+  std::memcpy(&f, &m, sizeof f);
+  return static_cast<unsigned>(__builtin_ia32_movmskps256(f));
+#else
+  unsigned bits = 0;
+  for (int i = 0; i < kLanes; ++i) bits |= (static_cast<unsigned>(m[i]) & 1u) << i;
+  return bits;
+#endif
+}
+
+/// Lane i all ones where bit i of `bits` is set.
+[[gnu::always_inline]] inline IV lanes_of(unsigned bits) noexcept {
+  const IV lane_bit{1, 2, 4, 8, 16, 32, 64, 128};
+  return IV((IV{} + static_cast<std::int32_t>(bits)) & lane_bit) != 0;
+}
+
+/// Bit planes of one response row (bit x of the plane = pixel x, x in [0, width); bits at and
+/// past the width are clear), words of 64 pixels with a clear word before and after each plane.
+struct RowBits {
+  BitWord* big;       ///< |v| > dead zone (a sign class of the crossing rules).
+  BitWord* nonneg;    ///< v >= 0.
+  BitWord* le_right;  ///< |v(x)| <= |v(x + 1)|.
+  BitWord* le_down;   ///< |v(x, y)| <= |v(x, y + 1)| (written when row y + 1 is known).
 };
 
-/// A pixel is a candidate when a sign change to a 4-neighbour lies nearer to it (smaller
-/// |response|; ties to the left/upper pixel), or when it is zero between opposite signs.
-/// Candidates are non-trivial when the response slope (central differences) reaches
-/// min_slope; marked horizontal within the angle, else signed by the row slope. Branch-free.
-/// a / (a - b) where the response changes sign from a to b (and `has`), else a: the linear
-/// zero between two neighbours, as the fraction of the step from a.
+/// Pixel x of a plane's word array (bit planes are byte-addressed, little-endian words).
+[[gnu::always_inline]] inline void put_byte(BitWord* plane, int byte, unsigned bits) noexcept {
+  reinterpret_cast<unsigned char*>(plane)[byte] = static_cast<unsigned char>(bits);
+}
+
+/// big, nonneg and le_right of row `m` into `b`, and le_down of the row above (`up`, pixels
+/// of row `u`) when `up` is given. Lanes of 8 pixels, then the tail pixel by pixel.
+void row_bits(const float* __restrict m, const float* __restrict u, int w, float dead_zone,
+              const RowBits& b, BitWord* up_le_down, int words) noexcept {
+  for (int i = 0; i < words; ++i) {
+    b.big[i] = 0;
+    b.nonneg[i] = 0;
+    b.le_right[i] = 0;
+    if (up_le_down != nullptr) up_le_down[i] = 0;
+  }
+  int x = 0;
+  for (; x + kLanes < w; x += kLanes) {
+    const FV c = load_fv(m + x);
+    const FV ac = abs_of(c);
+    put_byte(b.big, x / 8, lane_bits(IV(ac > dead_zone)));
+    put_byte(b.nonneg, x / 8, lane_bits(IV(c >= 0.0f)));
+    put_byte(b.le_right, x / 8, lane_bits(IV(ac <= abs_of(load_fv(m + x + 1)))));
+    if (up_le_down != nullptr) {
+      put_byte(up_le_down, x / 8, lane_bits(IV(abs_of(load_fv(u + x)) <= ac)));
+    }
+  }
+  for (; x < w; ++x) {
+    const float c = m[x];
+    const float ac = abs_of(c);
+    const auto bit = [&](BitWord* plane, bool on) {
+      plane[x / 64] |= static_cast<std::uint64_t>(on ? 1 : 0) << (x % 64);
+    };
+    bit(b.big, ac > dead_zone);
+    bit(b.nonneg, c >= 0.0f);
+    if (x + 1 < w) bit(b.le_right, ac <= abs_of(m[x + 1]));
+    if (up_le_down != nullptr) bit(up_le_down, abs_of(u[x]) <= ac);
+  }
+}
+
+/// Candidates of row y from the bit planes of rows y - 1, y, y + 1 (`up` / `down` all clear
+/// where the row does not exist): a pixel is a candidate when a sign change (beyond the dead
+/// zone) to a 4-neighbour lies nearer to it (smaller |response|; ties to the left/upper pixel),
+/// or when it is zero (within the dead zone) between opposite signs.
+void row_candidates(const RowBits& up, const RowBits& mid, const RowBits& down, int words,
+                    BitWord* cand) noexcept {
+  const auto left_of = [](const BitWord* p, int i) -> std::uint64_t {
+    return p[i] << 1 | p[i - 1] >> 63;
+  };
+  const auto right_of = [](const BitWord* p, int i) -> std::uint64_t {
+    return p[i] >> 1 | p[i + 1] << 63;
+  };
+  for (int i = 0; i < words; ++i) {
+    const std::uint64_t bc = mid.big[i], nc = mid.nonneg[i];
+    const std::uint64_t bl = left_of(mid.big, i), nl = left_of(mid.nonneg, i);
+    const std::uint64_t br = right_of(mid.big, i), nr = right_of(mid.nonneg, i);
+    const std::uint64_t bu = up.big[i], nu = up.nonneg[i];
+    const std::uint64_t bd = down.big[i], nd = down.nonneg[i];
+    const std::uint64_t right = bc & br & (nc ^ nr) & mid.le_right[i];
+    const std::uint64_t left = bl & bc & (nl ^ nc) & ~left_of(mid.le_right, i);
+    const std::uint64_t below = bc & bd & (nc ^ nd) & mid.le_down[i];
+    const std::uint64_t above = bu & bc & (nu ^ nc) & ~up.le_down[i];
+    const std::uint64_t zero = ~bc & ((bl & br & (nl ^ nr)) | (bu & bd & (nu ^ nd)));
+    cand[i] = right | left | below | above | zero;
+  }
+}
+
+/// a / (a - b) where the response changes sign from a to b, else a: the linear zero between
+/// two neighbours, as the fraction of the step from a.
 template <class V>
-[[gnu::always_inline]] inline V pair_ratio(V a, V b, MaskOf<V> has) noexcept {
+[[gnu::always_inline]] inline V pair_ratio(V a, V b) noexcept {
   using M = MaskOf<V>;
   const V diff = a - b;
-  const M change = has & (M(a >= 0.0f) ^ M(b >= 0.0f)) & M(diff != 0.0f);
+  const M change = (M(a >= 0.0f) ^ M(b >= 0.0f)) & M(diff != 0.0f);
   return a / select(change, diff, V{} + 1.0f);
 }
 
-/// `q_left` and `q_right` are pair_ratio(l, c, hl) and pair_ratio(c, r, hr) (a row computes
-/// each once, for the pair it shares between two pixels).
+/// The slope tests of pixels (response c, 4-neighbours l, r, u, d; a neighbour missing at the
+/// image border has the value c): candidates are non-trivial when the response slope (central
+/// differences) reaches min_slope, horizontal within the angle, else signed by the row slope.
 template <class V>
-[[gnu::always_inline]] inline PixelEdges<V> pixel_edges(V l, V c, V r, V u, V d, MaskOf<V> hl,
-                                                        MaskOf<V> hr, MaskOf<V> hu, MaskOf<V> hd,
-                                                        V q_left, V q_right,
+struct SlopeTests {
+  MaskOf<V> strong;      ///< Slope at least min_slope.
+  MaskOf<V> horizontal;  ///< Within horizontal_angle_deg of the rows.
+  MaskOf<V> falling;     ///< Row slope below zero: a positive (dark to bright) crossing.
+};
+
+template <class V>
+[[gnu::always_inline]] inline SlopeTests<V> slope_tests(V l, V r, V u, V d,
                                                         const Thresholds& t) noexcept {
   using M = MaskOf<V>;
-  const float z = t.dead_zone;
-  // Sign classes (beyond the dead zone) of the five responses, each computed once.
-  const M lp = M(l > z), ln = M(l < -z), cp = M(c > z), cn = M(c < -z), rp = M(r > z);
-  const M rn = M(r < -z), up = M(u > z), un = M(u < -z), dp = M(d > z), dn = M(d < -z);
-  const auto opposite = [](M ap, M an, M bp, M bn) { return (ap & bn) | (an & bp); };
-  const V ac = abs_of(c);
-  const M c0 = M((cp | cn) == 0);
-  const M cand =
-      (hr & opposite(cp, cn, rp, rn) & M(ac <= abs_of(r))) |
-      (hl & opposite(lp, ln, cp, cn) & M(abs_of(l) > ac)) |
-      (hd & opposite(cp, cn, dp, dn) & M(ac <= abs_of(d))) |
-      (hu & opposite(up, un, cp, cn) & M(abs_of(u) > ac)) |
-      (c0 & ((hl & hr & opposite(lp, ln, rp, rn)) | (hu & hd & opposite(up, un, dp, dn))));
   const V gx = 0.5f * (r - l);
   const V gy = 0.5f * (d - u);
   const V mag_sq = gx * gx + gy * gy;
-  const M strong = M(mag_sq >= t.min_slope_sq) & M(mag_sq != 0.0f);
-  const M horizontal = M(abs_of(gx) < t.tan_h * abs_of(gy));
-  const M zero = M{} & 0;
-  const M sign_code = select(horizontal, zero + 3, select(M(gx < 0.0f), zero + 1, zero + 2));
-  PixelEdges<V> e;
-  e.code = select(cand & strong, sign_code, zero);
-  e.weak = cand & select(strong, zero, zero + 1);
-  // Nearest row crossing next to the pixel (linear in the response), clamped to +-0.5 px.
+  return {M(mag_sq >= t.min_slope_sq) & M(mag_sq != 0.0f), M(abs_of(gx) < t.tan_h * abs_of(gy)),
+          M(gx < 0.0f)};
+}
+
+/// Sub-pixel x offset of the nearest row crossing next to the pixel (linear in the response),
+/// clamped to +-0.5 px, where `row_edge` and a crossing lies within 1.5 px; else 0. `q_left`
+/// and `q_right` are pair_ratio(l, c) and pair_ratio(c, r) (a row computes each once, for the
+/// pair it shares between two pixels).
+template <class V>
+[[gnu::always_inline]] inline V row_offset(V l, V c, V r, V q_left, V q_right,
+                                           MaskOf<V> row_edge) noexcept {
+  using M = MaskOf<V>;
   const V dr = c - r;
   const V dl = l - c;
   const V one = V{} + 1.0f;
-  const M right_change = hr & (M(c >= 0.0f) ^ M(r >= 0.0f)) & M(dr != 0.0f);
-  const M left_change = hl & (M(l >= 0.0f) ^ M(c >= 0.0f)) & M(dl != 0.0f);
-  const V off_r = q_right;
+  const M right_change = (M(c >= 0.0f) ^ M(r >= 0.0f)) & M(dr != 0.0f);
+  const M left_change = (M(l >= 0.0f) ^ M(c >= 0.0f)) & M(dl != 0.0f);
   const V off_l = q_left - 1.0f;
-  V best = select(right_change, off_r, one * 2.0f);
+  V best = select(right_change, q_right, one * 2.0f);
   best = select(left_change & M(abs_of(off_l) < abs_of(best)), off_l, best);
   const V clamped = select(M(best < -0.5f), one * -0.5f, select(M(best > 0.5f), one * 0.5f, best));
-  const M row_edge = (zero + (t.subpixel ? 1 : 0)) & M(e.code != 0) &
-                     select(horizontal, zero, zero + 1) & M(best <= 1.5f);
-  e.dx = select(row_edge, clamped, one * 0.0f);
-  return e;
+  return select(row_edge & M(best <= 1.5f), clamped, one * 0.0f);
 }
 
-/// Codes, sub-pixel offsets and counts of row y (response rows y-1, y, y+1).
-void classify_row(ConstImageF32 resp, int y, const Thresholds& t, std::uint8_t* __restrict codes,
-                  float* __restrict sub, CodeCounts& n) noexcept {
+/// Code bits of up to 8 pixels (bit i = pixel i) from their candidate bits and slope tests.
+struct CodeBits {
+  unsigned positive, negative, horizontal, weak;
+};
+
+[[gnu::always_inline]] inline CodeBits code_bits(unsigned cand, unsigned strong,
+                                                 unsigned horizontal, unsigned falling) noexcept {
+  const unsigned marked = cand & strong;
+  return {marked & ~horizontal & falling, marked & ~horizontal & ~falling, marked & horizontal,
+          cand & ~strong};
+}
+
+/// Codes, sub-pixel offsets, linking marks (`pending`: 1 where a code is set) and counts of
+/// row y (response rows y-1, y, y+1; candidate bits `cand`).
+void classify_row(ConstImageF32 resp, int y, const Thresholds& t, const BitWord* cand,
+                  std::uint8_t* __restrict codes, float* __restrict sub,
+                  std::uint8_t* __restrict pending, CodeCounts& n) noexcept {
   const int w = resp.width();
   const int h = resp.height();
-  const int hu = y > 0 ? 1 : 0;
-  const int hd = y + 1 < h ? 1 : 0;
   const float* __restrict m = resp.row(y).data();
-  const float* __restrict u = resp.row(hu ? y - 1 : y).data();
-  const float* __restrict d = resp.row(hd ? y + 1 : y).data();
+  const float* __restrict u = resp.row(y > 0 ? y - 1 : y).data();
+  const float* __restrict d = resp.row(y + 1 < h ? y + 1 : y).data();
+  const auto cand_bits = [&](int x) {  // 8 bits from pixel x on
+    std::uint16_t two = 0;
+    std::memcpy(&two, reinterpret_cast<const unsigned char*>(cand) + x / 8, sizeof two);
+    return static_cast<unsigned>(two >> (x % 8)) & 0xffu;
+  };
+  const auto count = [&](const CodeBits& b) {
+    n.positive += static_cast<std::uint32_t>(std::popcount(b.positive));
+    n.negative += static_cast<std::uint32_t>(std::popcount(b.negative));
+    n.horizontal += static_cast<std::uint32_t>(std::popcount(b.horizontal));
+    n.weak += static_cast<std::uint32_t>(std::popcount(b.weak));
+  };
   const auto scalar = [&](int x) {
-    const int hl = x > 0 ? 1 : 0;
-    const int hr = x + 1 < w ? 1 : 0;
-    const float l = m[hl ? x - 1 : x];
-    const float r = m[hr ? x + 1 : x];
-    const PixelEdges<float> e =
-        pixel_edges<float>(l, m[x], r, u[x], d[x], hl, hr, hu, hd, pair_ratio<float>(l, m[x], hl),
-                           pair_ratio<float>(m[x], r, hr), t);
-    codes[x] = static_cast<std::uint8_t>(e.code);
-    sub[x] = e.dx;
-    n.positive += e.code == 1;
-    n.negative += e.code == 2;
-    n.horizontal += e.code == 3;
-    n.weak += e.weak != 0;
+    const float l = m[x > 0 ? x - 1 : x];
+    const float c = m[x];
+    const float r = m[x + 1 < w ? x + 1 : x];
+    const SlopeTests<float> st = slope_tests<float>(l, r, u[x], d[x], t);
+    const CodeBits b = code_bits(
+        static_cast<unsigned>((cand[x / 64] >> (x % 64)) & 1u), static_cast<unsigned>(st.strong),
+        static_cast<unsigned>(st.horizontal), static_cast<unsigned>(st.falling));
+    codes[x] = static_cast<std::uint8_t>(b.positive | b.negative << 1 | b.horizontal * 3u);
+    pending[x] = static_cast<std::uint8_t>(b.positive | b.negative | b.horizontal);
+    const int row_edge = t.subpixel && (b.positive | b.negative) != 0 ? 1 : 0;
+    sub[x] = row_offset<float>(l, c, r, pair_ratio<float>(l, c), pair_ratio<float>(c, r), row_edge);
+    count(b);
   };
   scalar(0);
-  const IV all = IV{} - 1;
-  const IV vu = all & -hu;
-  const IV vd = all & -hd;
-  IV pos{}, neg{}, hor{}, weak{};
   int x = 1;
-  const auto load = [](const float* p) {
-    FV v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
-  };
-  // Lane kLanes - 1 of q_prev: the ratio of the pair (x - 1, x) for the next vector.
+  // q_prev lane kLanes - 1: the ratio of the pair (x - 1, x) for the next vector, when the
+  // previous vector computed it.
   FV q_prev{};
-  q_prev[kLanes - 1] = w > 1 ? pair_ratio<float>(m[0], m[1], 1) : 0.0f;
+  bool have_prev = false;
   IV after_prev;
   for (int i = 0; i < kLanes; ++i) after_prev[i] = kLanes - 1 + i;
+  const FV zeros{};
   for (; x + kLanes < w; x += kLanes) {
-    const FV c = load(m + x);
-    const FV r = load(m + x + 1);
-    const FV q_right = pair_ratio<FV>(c, r, all);
-    const FV q_left = __builtin_shuffle(q_prev, q_right, after_prev);
+    const unsigned bits = cand_bits(x);
+    if (bits == 0) {
+      std::memset(codes + x, 0, kLanes);
+      std::memset(pending + x, 0, kLanes);
+      std::memcpy(sub + x, &zeros, sizeof zeros);
+      have_prev = false;
+      continue;
+    }
+    const FV l = load_fv(m + x - 1);
+    const FV r = load_fv(m + x + 1);
+    const SlopeTests<FV> st = slope_tests<FV>(l, r, load_fv(u + x), load_fv(d + x), t);
+    const CodeBits b =
+        code_bits(bits, lane_bits(st.strong), lane_bits(st.horizontal), lane_bits(st.falling));
+    const std::uint64_t code_bytes =
+        kSpreadBits[b.positive | b.horizontal] | kSpreadBits[b.negative | b.horizontal] << 1;
+    const std::uint64_t mark_bytes = kSpreadBits[b.positive | b.negative | b.horizontal];
+    std::memcpy(codes + x, &code_bytes, kLanes);
+    std::memcpy(pending + x, &mark_bytes, kLanes);
+    count(b);
+    const unsigned row_edges = t.subpixel ? b.positive | b.negative : 0u;
+    if (row_edges == 0) {
+      std::memcpy(sub + x, &zeros, sizeof zeros);
+      have_prev = false;
+      continue;
+    }
+    const FV c = load_fv(m + x);
+    const FV q_right = pair_ratio<FV>(c, r);
+    const FV q_left =
+        have_prev ? __builtin_shuffle(q_prev, q_right, after_prev) : pair_ratio<FV>(l, c);
     q_prev = q_right;
-    const PixelEdges<FV> e = pixel_edges<FV>(load(m + x - 1), c, r, load(u + x), load(d + x), all,
-                                             all, vu, vd, q_left, q_right, t);
-    const U8V bytes = __builtin_convertvector(e.code, U8V);
-    std::memcpy(codes + x, &bytes, sizeof bytes);
-    std::memcpy(sub + x, &e.dx, sizeof e.dx);
-    pos -= IV(e.code == 1);
-    neg -= IV(e.code == 2);
-    hor -= IV(e.code == 3);
-    weak -= IV(e.weak != 0);
-  }
-  for (int i = 0; i < kLanes; ++i) {
-    n.positive += static_cast<std::uint32_t>(pos[i]);
-    n.negative += static_cast<std::uint32_t>(neg[i]);
-    n.horizontal += static_cast<std::uint32_t>(hor[i]);
-    n.weak += static_cast<std::uint32_t>(weak[i]);
+    have_prev = true;
+    const FV dx = row_offset<FV>(l, c, r, q_left, q_right, lanes_of(row_edges));
+    std::memcpy(sub + x, &dx, sizeof dx);
   }
   for (; x < w; ++x) scalar(x);
 }
 
-/// The whole per-pixel part of a run: smoothing, the Laplacian, then codes and offsets of
-/// every row.
+/// The whole per-pixel part of a run, one row at a time after the row pass: column pass of
+/// row y, Laplacian of row y - 2, bit planes of that row, codes of the row above it (the rows a
+/// step needs were written just before it, so they are still in cache). s.row holds the row
+/// pass's padded row, then the bit planes (see bit_plane_bytes).
 void filter_and_classify(ConstImageU8 image, const GaussKernel& k, float shift,
-                         const EdgeScratch& s, const Thresholds& t, const EdgeMaps& m,
+                         const EdgeScratch& s, const Thresholds& t, const EdgeMaps& mp,
                          CodeCounts& n) noexcept {
-  smooth(image, k, shift, s);
-  laplacian(s, image.width(), image.height());
-  for (int y = 0; y < image.height(); ++y) {
-    classify_row(s.response, y, t, m.codes.row(y).data(), m.subpixel_dx.row(y).data(), n);
+  const int w = image.width();
+  const int h = image.height();
+  smooth_rows(image, k, shift, s);
+  // Planes: [clear word][words]... for 3 rows x 4 planes, an all-clear row, candidates.
+  const int words = bit_plane_words(w);
+  BitWord* base = bit_plane_base(s.row);
+  const auto plane = [&](int index) { return base + 1 + index * (words + 1); };
+  std::array<RowBits, 3> ring{};
+  for (int i = 0; i < 3; ++i) {
+    ring[static_cast<std::size_t>(i)] =
+        RowBits{plane(4 * i), plane(4 * i + 1), plane(4 * i + 2), plane(4 * i + 3)};
   }
+  BitWord* clear = plane(12);
+  BitWord* cand = plane(13);
+  for (int i = 0; i < bit_plane_total_words(w); ++i) base[i] = 0;
+  const RowBits none{clear, clear, clear, clear};
+  const auto bits_of = [&](int y) -> const RowBits& {
+    return (y < 0 || y >= h) ? none : ring[static_cast<std::size_t>(y % 3)];
+  };
+  const auto classify = [&](int y) {
+    row_candidates(bits_of(y - 1), bits_of(y), bits_of(y + 1), words, cand);
+    classify_row(s.response, y, t, cand, mp.codes.row(y).data(), mp.subpixel_dx.row(y).data(),
+                 s.visited.row(y).data(), n);
+  };
+  for (int y = 0; y < h + 2; ++y) {
+    if (y < h) smooth_column_row(s, k, y, w, h);
+    const int yl = y - 2;  // rows up to yl + 2 (or the last) are smoothed
+    if (yl < 0) continue;
+    laplacian_row(s, yl, w, h);
+    const RowBits& b = ring[static_cast<std::size_t>(yl % 3)];
+    BitWord* up_le_down = yl > 0 ? ring[static_cast<std::size_t>((yl - 1) % 3)].le_down : nullptr;
+    row_bits(s.response.row(yl).data(), yl > 0 ? s.response.row(yl - 1).data() : nullptr, w,
+             t.dead_zone, b, up_le_down, words);
+    if (yl > 0) classify(yl - 1);
+  }
+  if (h > 0) classify(h - 1);
 }
