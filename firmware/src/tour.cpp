@@ -10,6 +10,7 @@
 
 #include "core_arenas.hpp"
 #include "marvel/core/perf.hpp"
+#include "marvel/core/transform2.hpp"
 #include "marvel/drivers/file_storage.hpp"
 #include "marvel/drivers/monotonic_clock.hpp"
 #include "marvel/sim/sequence/replay.hpp"
@@ -39,13 +40,17 @@ std::string printf_string(const char* fmt, auto... args) {
   return buf;
 }
 
+/// A ground-truth pose (room frame, metres) as a floor transform in feet.
+core::Transform2 in_feet(const hal::Pose2& p) {
+  return {p.x_m * kFtPerM, p.y_m * kFtPerM, p.theta_rad};
+}
+
 /// True pose of recording `data`'s home frame in recording `model`'s home frame (feet,
-/// radians), from the visits' ground truth (room frame, metres).
-core::recognition::Transform2 true_relative_pose(const hal::Pose2& model, const hal::Pose2& data) {
-  const double dx = data.x_m - model.x_m, dy = data.y_m - model.y_m;
-  const double c = std::cos(model.theta_rad), s = std::sin(model.theta_rad);
-  return {(c * dx + s * dy) * kFtPerM, (-s * dx + c * dy) * kFtPerM,
-          core::recognition::wrap_angle(data.theta_rad - model.theta_rad)};
+/// radians), from the visits' ground truth: inverse(model) after data.
+core::Transform2 true_relative_pose(const hal::Pose2& model, const hal::Pose2& data) {
+  core::Transform2 t = core::compose(core::inverse(in_feet(model)), in_feet(data));
+  t.theta_rad = core::wrap_angle(t.theta_rad);
+  return t;
 }
 
 /// What the truth of the recordings says about the places the mission made.
@@ -222,12 +227,10 @@ int run_tour(const boards::BoardConfig& board, const TourOptions& options, std::
                                   : "  [truth: room " + truth->room + ", WRONG (place is room " +
                                         it->second.room + ")";
                      if (same && it->second.pose && truth->pose) {
-                       const auto t = true_relative_pose(*it->second.pose, *truth->pose);
-                       const double dpos = std::hypot(t.x_ft - r.pose.x_ft, t.y_ft - r.pose.y_ft);
-                       const double dth = std::fabs(core::recognition::wrap_angle(
-                                              t.theta_rad - r.pose.theta_rad)) *
-                                          180.0 / std::numbers::pi;
-                       line += printf_string(", pose error %.2f ft %.1f deg", dpos, dth);
+                       const core::PoseDifference e = core::pose_difference(
+                           r.pose, true_relative_pose(*it->second.pose, *truth->pose));
+                       line += printf_string(", pose error %.2f ft %.1f deg", e.distance_ft,
+                                             e.angle_rad * 180.0 / std::numbers::pi);
                      }
                      line += "]";
                    } else if (r.decision == Decision::new_place) {

@@ -10,6 +10,7 @@ marvel_library(marvel_eval_lib
     src/report.cpp
     src/sim_protocol.cpp
     src/sim_report.cpp
+    src/summary_report.cpp
   INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/src"
   PUBLIC_DEPS marvel_core
   PRIVATE_DEPS ZLIB::ZLIB marvel_sequence marvel_imageio marvel_world)

@@ -9,6 +9,8 @@ packages=(
   # HIL bench VM (tests/hil): qemu, busybox initramfs, kernel-module builds, CAN and V4L2 tools
   qemu-system-x86 busybox-static cpio kmod xz-utils zstd gcc-12 libelf1 iproute2 can-utils
   v4l-utils
+  # marvel-eval's HTML report checked in headless Chromium (tests/tools/eval), with a font for text
+  chromium fonts-dejavu-core
 )
 
 missing=()

@@ -17,3 +17,24 @@ add_test(NAME "marvel-eval: thesis protocol on the simulated tour"
   COMMAND test_eval_sim_protocol "[.protocol]")
 set_tests_properties("marvel-eval: thesis protocol on the simulated tour" PROPERTIES
   LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77 FIXTURES_REQUIRED marvel_tour)
+
+# The online loop over one real laser log, scored (hidden case "[.laser-run]", integration).
+add_test(NAME "marvel-eval: laser loop over aces, scored"
+  COMMAND test_eval_laser "[.laser-run]")
+set_tests_properties("marvel-eval: laser loop over aces, scored" PROPERTIES
+  LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
+
+# The report opened in headless Chromium (hidden case "[.browser]", integration): a quick
+# `marvel-eval all` over the rendered tour and one laser log, the DOM and a screenshot checked.
+# Skipped (77) when Chromium is not installed.
+marvel_test(test_eval_report_browser
+  SOURCES test_report_browser.cpp
+  DEPS marvel_imageio marvel_run_program
+  LABELS integration)
+target_compile_definitions(test_eval_report_browser PRIVATE
+  MARVEL_EVAL_EXE="$<TARGET_FILE:marvel-eval>")
+add_dependencies(test_eval_report_browser marvel-eval)
+add_test(NAME "marvel-eval: the report in headless Chromium"
+  COMMAND test_eval_report_browser "[.browser]")
+set_tests_properties("marvel-eval: the report in headless Chromium" PROPERTIES
+  LABELS integration TIMEOUT 600 SKIP_RETURN_CODE 77 FIXTURES_REQUIRED marvel_tour)

@@ -4,10 +4,12 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <set>
 #include <string>
@@ -15,6 +17,8 @@
 
 #include "carmen_log.hpp"
 #include "laser_data_sets.hpp"
+#include "laser_eval.hpp"
+#include "marvel/core/transform2.hpp"
 
 using namespace marvel;
 
@@ -161,10 +165,56 @@ TEST_CASE("MARVEL frames: x to the right, y forward; true transforms compose", "
   for (const auto& w : {std::pair{0.5, 0.5}, std::pair{-3.0, 4.0}, std::pair{10.0, -2.0}}) {
     const auto pd = eval::world_to_marvel(data, w.first, w.second);
     const auto pm = eval::world_to_marvel(model, w.first, w.second);
-    const double c = std::cos(t.rotation_rad), s = std::sin(t.rotation_rad);
-    CHECK(c * pd.x_ft - s * pd.y_ft + t.tx_ft == Approx(pm.x_ft).margin(1e-9));
-    CHECK(s * pd.x_ft + c * pd.y_ft + t.ty_ft == Approx(pm.y_ft).margin(1e-9));
+    const double c = std::cos(t.theta_rad), s = std::sin(t.theta_rad);
+    CHECK(c * pd.x_ft - s * pd.y_ft + t.x_ft == Approx(pm.x_ft).margin(1e-9));
+    CHECK(s * pd.x_ft + c * pd.y_ft + t.y_ft == Approx(pm.y_ft).margin(1e-9));
+    // The frame as a pose in the world (feet) takes the MARVEL point back to the world point.
+    const auto back = core::apply(eval::marvel_frame_in_world(data), {pd.x_ft, pd.y_ft});
+    CHECK(back.x_ft * 0.3048 == Approx(w.first).margin(1e-9));
+    CHECK(back.y_ft * 0.3048 == Approx(w.second).margin(1e-9));
   }
+  // The rotation is the heading difference, wrapped into (-pi, pi].
+  CHECK(t.theta_rad == Approx(0.7 + 2.1));
+  CHECK(eval::true_transform({0.0, 0.0, 2.5}, {0.0, 0.0, -2.1}).theta_rad ==
+        Approx(4.6 - 2.0 * std::numbers::pi));
+  // A frame seen from itself is the identity.
+  const auto self = eval::true_transform(model, model);
+  CHECK(self.x_ft == Approx(0.0).margin(1e-12));
+  CHECK(self.y_ft == Approx(0.0).margin(1e-12));
+  CHECK(self.theta_rad == Approx(0.0).margin(1e-12));
+}
+
+TEST_CASE("laser scoring: a recognition of the right place with a far-off pose is a wrong pose",
+          "[eval][laser]") {
+  const eval::LaserScoring sc;  // 30 % overlap; 1 m, 15 deg
+  constexpr double kDegToRad = std::numbers::pi / 180.0;
+  auto err = [&](double m, double deg) {
+    return core::PoseDifference{m / 0.3048, deg * kDegToRad};
+  };
+  using O = eval::LaserOutcome;
+  CHECK(eval::score_recognition(0.9, err(0.1, 1.0), sc) == O::correct_recognition);
+  CHECK(eval::score_recognition(0.3, err(0.99, 14.9), sc) == O::correct_recognition);
+  CHECK(eval::score_recognition(0.9, err(1.01, 0.0), sc) == O::wrong_pose);
+  CHECK(eval::score_recognition(0.9, err(0.0, 15.1), sc) == O::wrong_pose);
+  CHECK(eval::score_recognition(0.9, err(0.05, 180.0), sc) == O::wrong_pose);  // turned around
+  CHECK(eval::score_recognition(0.9, err(std::numeric_limits<double>::quiet_NaN(), 0.0), sc) ==
+        O::wrong_pose);
+  // The wrong place is a false positive whatever its pose.
+  CHECK(eval::score_recognition(0.29, err(0.0, 0.0), sc) == O::false_positive);
+  CHECK(eval::score_recognition(0.1, err(5.0, 180.0), sc) == O::false_positive);
+  eval::LaserScoring loose = sc;
+  loose.wrong_pose_position_m = 10.0;
+  loose.wrong_pose_heading_deg = 181.0;
+  CHECK(eval::score_recognition(0.9, err(8.0, 180.0), loose) == O::correct_recognition);
+  CHECK(std::string(eval::to_string(O::wrong_pose)) == "wrong pose");
+
+  // Pose differences: the heading difference wraps (350 deg apart is 10 deg).
+  const core::Transform2 a{1.0, 2.0, 175.0 * kDegToRad};
+  const core::Transform2 b{4.0, 6.0, -175.0 * kDegToRad};
+  const auto d = core::pose_difference(a, b);
+  CHECK(d.distance_ft == Approx(5.0));
+  CHECK(d.angle_rad == Approx(10.0 * kDegToRad));
+  CHECK(core::pose_difference(b, a).angle_rad == Approx(d.angle_rad));
 }
 
 TEST_CASE("laser data sets: spacing, window, thinning, determinism", "[eval][laser]") {
@@ -196,5 +246,65 @@ TEST_CASE("laser data sets: spacing, window, thinning, determinism", "[eval][las
       CHECK(again[i].points[k].x_ft == sets[i].points[k].x_ft);
       CHECK(again[i].points[k].y_ft == sets[i].points[k].y_ft);
     }
+  }
+}
+
+// The online loop over one real log (a hidden case, run as an integration test): every decision
+// falls in exactly one category, the counts add up, and the pose limits split the recognitions
+// of the right place into correct ones (errors within the limits, those in the medians) and
+// wrong poses.
+TEST_CASE("laser loop over aces: outcomes add up and the pose limits hold", "[.laser-run]") {
+  auto scans = eval::read_carmen_log(log_path("aces"));
+  if (!scans) FAIL(scans.error().describe());
+  const eval::LaserDataSetParams p;
+  const auto sets = eval::make_laser_data_sets(*scans, p);
+  const eval::LaserScoring sc;
+  for (const auto method : {eval::LaserMethod::marvel, eval::LaserMethod::baseline}) {
+    const auto run = eval::run_laser_log("aces", sets, method, sc, p.grid_size_ft);
+    if (!run) FAIL(run.error());
+    const auto& s = run->summary;
+    INFO((method == eval::LaserMethod::marvel ? "MARVEL" : "baseline"));
+    std::printf(
+        "[laser] aces %s: %zu data sets, %zu true revisits, correct %zu, FP %zu, wrong pose %zu, "
+        "FN %zu, new %zu, ambiguous %zu; recall %.1f%% (any pose %.1f%%); median %.2f m %.1f deg, "
+        "max %.2f m %.1f deg\n",
+        method == eval::LaserMethod::marvel ? "MARVEL" : "baseline", s.data_sets, s.true_revisits,
+        s.correct_recognitions, s.false_positives, s.wrong_poses, s.false_negatives, s.correct_new,
+        s.ambiguous, 100.0 * s.revisit_recall, 100.0 * s.right_place_recall,
+        s.median_position_error_m, s.median_heading_error_deg, s.max_position_error_m,
+        s.max_heading_error_deg);
+    CHECK(s.data_sets == run->decisions.size());
+    CHECK(s.correct_recognitions + s.false_positives + s.wrong_poses + s.false_negatives +
+              s.correct_new + s.ambiguous ==
+          s.data_sets);
+    std::size_t correct = 0, wrong = 0, right_place_revisits = 0;
+    double max_m = 0.0, max_deg = 0.0;
+    for (const auto& d : run->decisions) {
+      const bool recognised = d.verdict == core::pipeline::PlaceVerdict::recognised;
+      const bool right_place = d.outcome == eval::LaserOutcome::correct_recognition ||
+                               d.outcome == eval::LaserOutcome::wrong_pose;
+      CHECK(recognised == (right_place || d.outcome == eval::LaserOutcome::false_positive));
+      if (right_place) CHECK(d.chosen_overlap >= sc.correct_overlap);
+      if (right_place && d.true_revisit) ++right_place_revisits;
+      const bool within = d.position_error_m <= sc.wrong_pose_position_m &&
+                          d.heading_error_deg <= sc.wrong_pose_heading_deg;
+      if (d.outcome == eval::LaserOutcome::correct_recognition) {
+        ++correct;
+        CHECK(within);
+        max_m = std::max(max_m, d.position_error_m);
+        max_deg = std::max(max_deg, d.heading_error_deg);
+      }
+      if (d.outcome == eval::LaserOutcome::wrong_pose) {
+        ++wrong;
+        CHECK_FALSE(within);
+      }
+    }
+    CHECK(correct == s.correct_recognitions);
+    CHECK(wrong == s.wrong_poses);
+    CHECK(s.max_position_error_m == max_m);
+    CHECK(s.max_heading_error_deg == max_deg);
+    CHECK(s.median_position_error_m <= s.max_position_error_m);
+    CHECK(s.right_place_revisits == right_place_revisits);
+    CHECK(s.right_place_recall >= s.revisit_recall);
   }
 }

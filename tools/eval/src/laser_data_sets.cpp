@@ -13,28 +13,23 @@ namespace {
 
 constexpr double kFtPerM = 1.0 / 0.3048;
 
-double wrap(double a) noexcept {
-  while (a > std::numbers::pi) a -= 2.0 * std::numbers::pi;
-  while (a <= -std::numbers::pi) a += 2.0 * std::numbers::pi;
-  return a;
-}
-
 }  // namespace
 
-core::features::DataPoint world_to_marvel(const WorldPose& frame, double x_m, double y_m) noexcept {
-  const double dx = x_m - frame.x_m;
-  const double dy = y_m - frame.y_m;
-  const double c = std::cos(frame.theta_rad);
-  const double s = std::sin(frame.theta_rad);
-  const double fwd = c * dx + s * dy;    // along the robot's heading
-  const double left = -s * dx + c * dy;  // to its left
-  return {.x_ft = -left * kFtPerM, .y_ft = fwd * kFtPerM, .weight = 1.0};
+core::Transform2 marvel_frame_in_world(const WorldPose& frame) noexcept {
+  return {frame.x_m * kFtPerM, frame.y_m * kFtPerM, frame.theta_rad - std::numbers::pi / 2};
 }
 
-PlanarTransform true_transform(const WorldPose& data, const WorldPose& model) noexcept {
-  // The data frame's origin seen from the model frame, and the heading difference.
-  const core::features::DataPoint o = world_to_marvel(model, data.x_m, data.y_m);
-  return {.rotation_rad = wrap(data.theta_rad - model.theta_rad), .tx_ft = o.x_ft, .ty_ft = o.y_ft};
+core::features::DataPoint world_to_marvel(const WorldPose& frame, double x_m, double y_m) noexcept {
+  const core::Point2 p =
+      core::apply(core::inverse(marvel_frame_in_world(frame)), {x_m * kFtPerM, y_m * kFtPerM});
+  return {.x_ft = p.x_ft, .y_ft = p.y_ft, .weight = 1.0};
+}
+
+core::Transform2 true_transform(const WorldPose& data, const WorldPose& model) noexcept {
+  core::Transform2 t =
+      core::compose(core::inverse(marvel_frame_in_world(model)), marvel_frame_in_world(data));
+  t.theta_rad = core::wrap_angle(t.theta_rad);
+  return t;
 }
 
 std::vector<LaserDataSet> make_laser_data_sets(const std::vector<LaserScan>& scans,
@@ -52,7 +47,8 @@ std::vector<LaserDataSet> make_laser_data_sets(const std::vector<LaserScan>& sca
   for (std::size_t i = 1; i < scans.size(); ++i) {
     const std::size_t last = centres.back();
     if (s[i] - s[last] >= p.spacing_m ||
-        std::fabs(wrap(scans[i].theta_rad - scans[last].theta_rad)) >= p.turn_spacing_rad) {
+        std::fabs(core::wrap_angle(scans[i].theta_rad - scans[last].theta_rad)) >=
+            p.turn_spacing_rad) {
       centres.push_back(i);
     }
   }

@@ -8,6 +8,7 @@
 
 #include "carmen_log.hpp"
 #include "marvel/core/features/floor_grid.hpp"
+#include "marvel/core/transform2.hpp"
 
 namespace marvel::eval {
 
@@ -56,18 +57,18 @@ struct LaserDataSet {
   std::vector<core::features::DataPoint> points;
 };
 
+/// The MARVEL frame of the log pose `frame` (x to the right, y forward: the log's robot frame,
+/// x forward and y left, turned by -90 deg) as a pose in the world, in feet: applied to a point
+/// of that frame it gives the point's world position (feet).
+[[nodiscard]] core::Transform2 marvel_frame_in_world(const WorldPose& frame) noexcept;
 /// Maps a point of the log's world into the MARVEL frame of `frame` (feet).
 [[nodiscard]] core::features::DataPoint world_to_marvel(const WorldPose& frame, double x_m,
                                                         double y_m) noexcept;
-/// The true rigid transform from data-set frame `data` into data-set frame `model`, as a MARVEL
-/// frame rotation (radians, counter-clockwise) and translation (feet): p_model = R p_data + t.
-struct PlanarTransform {
-  double rotation_rad = 0.0;
-  double tx_ft = 0.0;
-  double ty_ft = 0.0;
-};
-[[nodiscard]] PlanarTransform true_transform(const WorldPose& data,
-                                             const WorldPose& model) noexcept;
+/// The true rigid transform from data-set frame `data` into data-set frame `model` (MARVEL
+/// frames, feet, radians wrapped): p_model = R p_data + t, i.e. the true pose of the data set's
+/// frame in the model's frame.
+[[nodiscard]] core::Transform2 true_transform(const WorldPose& data,
+                                              const WorldPose& model) noexcept;
 
 /// Cuts the scans into data sets (time order). Deterministic.
 [[nodiscard]] std::vector<LaserDataSet> make_laser_data_sets(const std::vector<LaserScan>& scans,

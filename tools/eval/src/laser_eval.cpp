@@ -17,30 +17,22 @@ namespace {
 using Arena = core::CoreArena<core::profiles::thesis_288x227>;
 constexpr double kMPerFt = 0.3048;
 
-struct WorldPoint {
-  double x = 0.0, y = 0.0;
-};
-
-/// A MARVEL-frame point (feet) of a data set or model taken with `frame`, in the world (m).
-WorldPoint to_world(const WorldPose& frame, double x_ft, double y_ft) {
-  const double fwd = y_ft * kMPerFt, left = -x_ft * kMPerFt;
-  const double c = std::cos(frame.theta_rad), s = std::sin(frame.theta_rad);
-  return {frame.x_m + c * fwd - s * left, frame.y_m + s * fwd + c * left};
-}
+/// A point in the world of the log, in feet (the world scaled, so that grid distances apply).
+using WorldPoint = core::Point2;
 
 /// Points hashed into square cells of side `r` for "is any point within r" queries.
 class PointHash {
  public:
   explicit PointHash(double r) : r_(r) {}
-  void add(WorldPoint p) { cells_[key(cell(p.x), cell(p.y))].push_back(p); }
+  void add(WorldPoint p) { cells_[key(cell(p.x_ft), cell(p.y_ft))].push_back(p); }
   [[nodiscard]] bool near(WorldPoint p) const {
-    const long cx = cell(p.x), cy = cell(p.y);
+    const long cx = cell(p.x_ft), cy = cell(p.y_ft);
     for (long dx = -1; dx <= 1; ++dx) {
       for (long dy = -1; dy <= 1; ++dy) {
         auto it = cells_.find(key(cx + dx, cy + dy));
         if (it == cells_.end()) continue;
         for (const WorldPoint& q : it->second) {
-          if (std::hypot(q.x - p.x, q.y - p.y) <= r_) return true;
+          if (std::hypot(q.x_ft - p.x_ft, q.y_ft - p.y_ft) <= r_) return true;
         }
       }
     }
@@ -70,11 +62,23 @@ const char* to_string(LaserOutcome outcome) noexcept {
   switch (outcome) {
     case LaserOutcome::correct_recognition: return "correct recognition";
     case LaserOutcome::false_positive: return "false positive";
+    case LaserOutcome::wrong_pose: return "wrong pose";
     case LaserOutcome::false_negative: return "false negative";
     case LaserOutcome::correct_new: return "correct new place";
     case LaserOutcome::ambiguous: return "ambiguous";
   }
   return "?";
+}
+
+LaserOutcome score_recognition(double overlap, const core::PoseDifference& error,
+                               const LaserScoring& scoring) noexcept {
+  if (!(overlap >= scoring.correct_overlap)) return LaserOutcome::false_positive;
+  const double heading_deg = error.angle_rad * 180.0 / std::numbers::pi;
+  if (!(error.distance_ft * kMPerFt <= scoring.wrong_pose_position_m) ||
+      !(heading_deg <= scoring.wrong_pose_heading_deg)) {
+    return LaserOutcome::wrong_pose;
+  }
+  return LaserOutcome::correct_recognition;
 }
 
 std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
@@ -109,8 +113,21 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
   LaserRun run;
   run.log = log_name;
   run.method = method;
-  std::unordered_map<std::uint32_t, WorldPose> frame_of;  // model id -> its frame's true pose
-  const double r_m = scoring.match_squares * grid_size_ft * kMPerFt;
+  // Per model: its frame's true pose (the data set that created it) and its points placed in
+  // the world with it, hashed; rebuilt only when the model changes (a new version after an
+  // update), not for every data set.
+  struct ModelInWorld {
+    WorldPose frame;
+    std::uint64_t updated_stamp = 0;
+    std::uint32_t data_sets = 0;
+    bool built = false;
+    std::vector<WorldPoint> points;
+    std::vector<double> weights;
+    double total_weight = 0.0;
+    PointHash hash{1.0};
+  };
+  std::unordered_map<std::uint32_t, ModelInWorld> models;
+  const double r_ft = scoring.match_squares * grid_size_ft;
   std::vector<double> pos_errors, head_errors;
   std::size_t points = 0;
   std::size_t recognised_revisits = 0;
@@ -120,10 +137,11 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
     if (d.points.empty()) continue;
     points += d.points.size();
     // Truth: the data set's points in the world, and their overlap with every model now.
+    const core::Transform2 data_frame = marvel_frame_in_world(d.pose);
     std::vector<WorldPoint> world;
     world.reserve(d.points.size());
-    for (const auto& p : d.points) world.push_back(to_world(d.pose, p.x_ft, p.y_ft));
-    PointHash data_hash(r_m);
+    for (const auto& p : d.points) world.push_back(core::apply(data_frame, {p.x_ft, p.y_ft}));
+    PointHash data_hash(r_ft);
     for (const WorldPoint& w : world) data_hash.add(w);
     // Overlap at the true poses: the data-side fraction (data points with a model point near)
     // and the model-side weighted fraction (model weight with a data point near).
@@ -132,19 +150,31 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
       double model = 0.0;
     };
     auto overlap_with = [&](const core::model::ModelRecord& rec) {
-      PointHash h(r_m);
-      const WorldPose& f = frame_of.at(rec.id);
-      double weight = 0.0, matched_weight = 0.0;
-      for (const auto& m : places.database().points(rec)) {
-        const WorldPoint w = to_world(f, m.x_ft, m.y_ft);
-        h.add(w);
-        weight += m.weight;
-        matched_weight += data_hash.near(w) ? m.weight : 0.0;
+      ModelInWorld& m = models.at(rec.id);
+      if (!m.built || m.updated_stamp != rec.updated_stamp || m.data_sets != rec.data_sets) {
+        const core::Transform2 frame = marvel_frame_in_world(m.frame);
+        m.points.clear();
+        m.weights.clear();
+        m.total_weight = 0.0;
+        m.hash = PointHash(r_ft);
+        for (const auto& q : places.database().points(rec)) {
+          m.points.push_back(core::apply(frame, {q.x_ft, q.y_ft}));
+          m.weights.push_back(q.weight);
+          m.total_weight += q.weight;
+          m.hash.add(m.points.back());
+        }
+        m.updated_stamp = rec.updated_stamp;
+        m.data_sets = rec.data_sets;
+        m.built = true;
+      }
+      double matched_weight = 0.0;
+      for (std::size_t i = 0; i < m.points.size(); ++i) {
+        matched_weight += data_hash.near(m.points[i]) ? m.weights[i] : 0.0;
       }
       std::size_t hit = 0;
-      for (const WorldPoint& w : world) hit += h.near(w) ? 1 : 0;
+      for (const WorldPoint& w : world) hit += m.hash.near(w) ? 1 : 0;
       return Overlap{static_cast<double>(hit) / static_cast<double>(world.size()),
-                     weight > 0.0 ? matched_weight / weight : 0.0};
+                     m.total_weight > 0.0 ? matched_weight / m.total_weight : 0.0};
     };
     LaserDecision ld;
     ld.data_set = d.index;
@@ -180,25 +210,24 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
     switch (pd.verdict) {
       case core::pipeline::PlaceVerdict::recognised: {
         ld.chosen_overlap = overlap.count(pd.place) ? overlap[pd.place].data : 0.0;
-        const PlanarTransform truth = true_transform(d.pose, frame_of.at(pd.place));
-        ld.position_error_m =
-            std::hypot(truth.tx_ft - pd.pose.x_ft, truth.ty_ft - pd.pose.y_ft) * kMPerFt;
-        ld.heading_error_deg =
-            std::fabs(core::recognition::wrap_angle(truth.rotation_rad - pd.pose.theta_rad)) *
-            180.0 / std::numbers::pi;
-        if (ld.chosen_overlap >= scoring.correct_overlap) {
-          ld.outcome = LaserOutcome::correct_recognition;
+        const core::PoseDifference e =
+            core::pose_difference(pd.pose, true_transform(d.pose, models.at(pd.place).frame));
+        ld.position_error_m = e.distance_ft * kMPerFt;
+        ld.heading_error_deg = e.angle_rad * 180.0 / std::numbers::pi;
+        ld.outcome = score_recognition(ld.chosen_overlap, e, scoring);
+        if (ld.outcome == LaserOutcome::false_positive) {
+          ++run.summary.false_positives;
+        } else if (ld.outcome == LaserOutcome::wrong_pose) {
+          ++run.summary.wrong_poses;
+        } else {
           ++run.summary.correct_recognitions;
           pos_errors.push_back(ld.position_error_m);
           head_errors.push_back(ld.heading_error_deg);
-        } else {
-          ld.outcome = LaserOutcome::false_positive;
-          ++run.summary.false_positives;
         }
         break;
       }
       case core::pipeline::PlaceVerdict::new_place:
-        frame_of[pd.place] = d.pose;
+        models[pd.place].frame = d.pose;
         ld.outcome = revisit ? LaserOutcome::false_negative : LaserOutcome::correct_new;
         ++(revisit ? run.summary.false_negatives : run.summary.correct_new);
         break;
@@ -208,9 +237,12 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
         break;
     }
     ld.true_revisit = revisit;
+    const bool right_place =
+        ld.outcome == LaserOutcome::correct_recognition || ld.outcome == LaserOutcome::wrong_pose;
     if (revisit) {
       ++run.summary.true_revisits;
       if (ld.outcome == LaserOutcome::correct_recognition) ++recognised_revisits;
+      if (right_place) ++run.summary.right_place_revisits;
     }
     if (ld.loose_revisit) {
       ++run.summary.loose_revisits;
@@ -229,6 +261,10 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
                                    ? 0.0
                                    : static_cast<double>(recognised_revisits) /
                                          static_cast<double>(run.summary.true_revisits);
+  run.summary.right_place_recall = run.summary.true_revisits == 0
+                                       ? 0.0
+                                       : static_cast<double>(run.summary.right_place_revisits) /
+                                             static_cast<double>(run.summary.true_revisits);
   run.summary.loose_recall =
       run.summary.loose_revisits == 0
           ? 0.0

@@ -8,6 +8,7 @@
 
 #include "laser_data_sets.hpp"
 #include "marvel/core/pipeline/place_recognition.hpp"
+#include "marvel/core/transform2.hpp"
 
 namespace marvel::eval {
 
@@ -24,9 +25,19 @@ struct LaserScoring {
   /// was possible (the thesis' "trials with correct recognition possible"). A looser count,
   /// data overlap of at least this much, is reported beside it.
   double loose_revisit_overlap = 0.5;
-  /// A recognition is correct when the recognised model overlaps the data set by at least
-  /// this much; below, it is a false positive (the model's place is elsewhere).
+  /// A recognition is of the right place when the recognised model overlaps the data set by at
+  /// least this much; below, it is a false positive (the model's place is elsewhere).
   double correct_overlap = 0.3;
+  /// A recognition of the right place is correct when its pose (the robot's pose in the model
+  /// frame) is within these limits of the true one; beyond either it is a wrong-pose
+  /// recognition (e.g. a corridor matched 180 deg around), which counts against the
+  /// no-false-positive goal: the model update then merges the data set at that wrong pose.
+  /// 1 m is 3.3 squares of the 1 ft grid, beyond the largest search radius (3 squares) from
+  /// which the refinement can pull a match in; 15 deg moves a point 3.5 m away (the data
+  /// sets' window) by 0.92 m, the same distance. Correct recognitions' errors are a few tenths
+  /// of a metre and under 10 deg (docs/recognition.md).
+  double wrong_pose_position_m = 1.0;
+  double wrong_pose_heading_deg = 15.0;
 };
 
 /// Which recognition method ran.
@@ -36,9 +47,10 @@ enum class LaserMethod : std::uint8_t {
 };
 
 enum class LaserOutcome : std::uint8_t {
-  correct_recognition,
-  false_positive,
-  false_negative,  ///< A true revisit declared new.
+  correct_recognition,  ///< The right place, the pose within the LaserScoring limits.
+  false_positive,       ///< A model whose place is elsewhere.
+  wrong_pose,           ///< The right place, the pose beyond the limits.
+  false_negative,       ///< A true revisit declared new.
   correct_new,
   ambiguous,  ///< Neither accepted nor a new place (10.2: a second data set is needed).
 };
@@ -53,7 +65,7 @@ struct LaserDecision {
   bool true_revisit = false;
   bool loose_revisit = false;
   double chosen_overlap = 0.0;    ///< Overlap with the recognised model.
-  double position_error_m = 0.0;  ///< Recognised only.
+  double position_error_m = 0.0;  ///< Recognised only (correct or not).
   double heading_error_deg = 0.0;
   double data_fraction = 0.0;
   double model_fraction = 0.0;
@@ -65,11 +77,16 @@ struct LaserRunSummary {
   std::size_t true_revisits = 0;
   std::size_t correct_recognitions = 0;
   std::size_t false_positives = 0;
+  std::size_t wrong_poses = 0;  ///< Right place, pose beyond the limits (LaserOutcome::wrong_pose).
   std::size_t false_negatives = 0;
   std::size_t correct_new = 0;
   std::size_t ambiguous = 0;
   std::size_t models = 0;
   double revisit_recall = 0.0;  ///< Correctly recognised true revisits / true revisits.
+  /// True revisits recognised as the right place, whatever the pose (counting wrong-pose
+  /// recognitions as correct: the scoring before the pose limits), and their share.
+  std::size_t right_place_revisits = 0;
+  double right_place_recall = 0.0;
   std::size_t loose_revisits = 0;
   double loose_recall = 0.0;
   double median_position_error_m = 0.0;
@@ -86,6 +103,12 @@ struct LaserRun {
   std::vector<LaserDecision> decisions;
   LaserRunSummary summary;
 };
+
+/// The outcome of a recognition: a false positive when `overlap` (the recognised model's data
+/// overlap at the true poses) is below scoring.correct_overlap, else a wrong pose when `error`
+/// (estimated against true pose in the model frame) exceeds either limit, else correct.
+[[nodiscard]] LaserOutcome score_recognition(double overlap, const core::PoseDifference& error,
+                                             const LaserScoring& scoring) noexcept;
 
 /// Runs the online loop (recognise against the candidates of the topological map, else create
 /// a model; update on success) over the data sets in time order and scores every decision.

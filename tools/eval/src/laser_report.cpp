@@ -7,31 +7,49 @@
 
 namespace marvel::eval {
 
-bool laser_bars_met(const LaserRunSummary& s) noexcept {
-  return s.false_positives == 0 && s.revisit_recall >= 0.8 && s.median_position_error_m <= 0.3 &&
+bool laser_bar_no_false_positive(const LaserRunSummary& s) noexcept {
+  return s.false_positives == 0 && s.wrong_poses == 0;
+}
+bool laser_bar_recall(const LaserRunSummary& s) noexcept { return s.revisit_recall >= 0.8; }
+bool laser_bar_pose(const LaserRunSummary& s) noexcept {
+  return s.correct_recognitions > 0 && s.median_position_error_m <= 0.3 &&
          s.median_heading_error_deg <= 3.0;
+}
+bool laser_bars_met(const LaserRunSummary& s) noexcept {
+  return laser_bar_no_false_positive(s) && laser_bar_recall(s) && laser_bar_pose(s);
+}
+
+std::string pose_error_text(double m, double deg) {
+  return fixed(m, 2) + " m " + fixed(deg, 1) + " deg";
 }
 
 namespace {
 
 std::vector<std::string> row_of(const std::string& name, const LaserRunSummary& s) {
-  return {
-      name,
-      std::to_string(s.data_sets),
-      fixed(s.mean_points, 0),
-      std::to_string(s.true_revisits),
-      std::to_string(s.correct_recognitions),
-      std::to_string(s.false_positives),
-      std::to_string(s.false_negatives),
-      std::to_string(s.correct_new),
-      std::to_string(s.ambiguous),
-      fixed(100.0 * s.revisit_recall, 1) + "%",
-      std::to_string(s.loose_revisits) + " / " + fixed(100.0 * s.loose_recall, 1) + "%",
-      fixed(s.median_position_error_m, 2) + " m / " + fixed(s.median_heading_error_deg, 1) + " deg",
-      fixed(s.max_position_error_m, 2) + " m / " + fixed(s.max_heading_error_deg, 1) + " deg",
-      std::to_string(s.models),
-      fixed(s.seconds, 1) + " s",
-      laser_bars_met(s) ? "met" : "not met"};
+  const bool any = s.correct_recognitions > 0;
+  return {name,
+          std::to_string(s.data_sets),
+          std::to_string(s.true_revisits),
+          std::to_string(s.correct_recognitions),
+          std::to_string(s.false_positives),
+          std::to_string(s.wrong_poses),
+          std::to_string(s.false_negatives),
+          std::to_string(s.correct_new),
+          std::to_string(s.ambiguous),
+          fixed(100.0 * s.revisit_recall, 1) + " %",
+          any ? pose_error_text(s.median_position_error_m, s.median_heading_error_deg) : "-",
+          any ? pose_error_text(s.max_position_error_m, s.max_heading_error_deg) : "-",
+          laser_bars_met(s) ? "met" : "not met"};
+}
+
+std::vector<std::string> detail_row_of(const std::string& name, const LaserRunSummary& s) {
+  return {name,
+          fixed(s.mean_points, 0),
+          std::to_string(s.correct_recognitions + s.wrong_poses),
+          fixed(100.0 * s.right_place_recall, 1) + " %",
+          std::to_string(s.loose_revisits) + " / " + fixed(100.0 * s.loose_recall, 1) + " %",
+          std::to_string(s.models),
+          fixed(s.seconds, 1) + " s"};
 }
 
 /// The log's path with each data set's pose coloured by its outcome.
@@ -63,6 +81,7 @@ std::string trajectory_svg(const LaserLogResult& r, const LaserRun& run, const s
     switch (dec.outcome) {
       case LaserOutcome::correct_recognition: colour = "#2ca02c"; break;
       case LaserOutcome::false_positive: colour = "#d62728"; break;
+      case LaserOutcome::wrong_pose: colour = "#000000"; break;
       case LaserOutcome::false_negative: colour = "#ff7f0e"; break;
       case LaserOutcome::correct_new: colour = "#1f77b4"; break;
       case LaserOutcome::ambiguous: colour = "#9467bd"; break;
@@ -70,10 +89,13 @@ std::string trajectory_svg(const LaserLogResult& r, const LaserRun& run, const s
     s += "<circle cx=\"" + fixed(X(p.x_m), 1) + "\" cy=\"" + fixed(Y(p.y_m), 1) +
          "\" r=\"2.5\" fill=\"" + colour + "\"/>";
   }
-  s += "<text x=\"6\" y=\"" + std::to_string(size + 32) +
+  s += "<text x=\"6\" y=\"" + std::to_string(size + 20) +
        "\" font-size=\"10\"><tspan fill=\"#2ca02c\">correct</tspan> <tspan "
-       "fill=\"#d62728\">false pos.</tspan> <tspan fill=\"#ff7f0e\">false neg.</tspan> <tspan "
-       "fill=\"#1f77b4\">new place</tspan> <tspan fill=\"#9467bd\">ambiguous</tspan></text>";
+       "fill=\"#d62728\">false pos.</tspan> <tspan fill=\"#000000\">wrong pose</tspan> <tspan "
+       "fill=\"#ff7f0e\">false neg.</tspan></text>";
+  s += "<text x=\"6\" y=\"" + std::to_string(size + 33) +
+       "\" font-size=\"10\"><tspan fill=\"#1f77b4\">new place</tspan> <tspan "
+       "fill=\"#9467bd\">ambiguous</tspan></text>";
   return s + "</svg>";
 }
 
@@ -110,26 +132,42 @@ void add_laser_sections(HtmlReport& report, const std::vector<LaserLogResult>& l
       "threshold): recognition was possible, as the thesis counts trials with correct recognition "
       "possible. The looser count of data sets overlapping a model by at least " +
       fixed(100 * sc.loose_revisit_overlap, 0) +
-      "% is given beside it. A recognition is correct when the recognised model "
+      "% is given beside it. A recognition is of the right place when the recognised model "
       "overlaps the data set by at least " +
       fixed(100 * sc.correct_overlap, 0) +
-      "% (its pose error is then the distance and heading difference between the recognised pose "
-      "and the true pose of the data set in the model's frame); otherwise it is a false positive "
-      "(a "
-      "model whose place is elsewhere). A new model for a true revisit is a false negative; for "
-      "other data sets a correct new place. The baseline runs the same refinement from the "
-      "identity "
-      "transform only, without the line-pair alignments of Chapter 5, in the same run.");
-  std::vector<std::vector<std::string>> rows;
+      "%; otherwise it is a false positive (a model whose place is elsewhere). Its pose error is "
+      "the distance and the heading difference between the recognised robot pose and the true "
+      "pose of the data set in the model's frame. A recognition of the right place is correct "
+      "when its pose error is within " +
+      fixed(sc.wrong_pose_position_m, 1) + " m and " + fixed(sc.wrong_pose_heading_deg, 0) +
+      " deg; beyond either it is a wrong-pose recognition (e.g. a corridor matched 180 deg "
+      "around), counted on its own and against the no-false-positive goal, since the model "
+      "update then merges the data set at the wrong pose. The recall counts correct "
+      "recognitions of true revisits; the pose errors (median, max) are those of the correct "
+      "recognitions. A new model for a true revisit is a false negative; for other data sets a "
+      "correct new place. The baseline runs the same refinement from the identity transform "
+      "only, without the line-pair alignments of Chapter 5, in the same run.");
+  std::vector<std::vector<std::string>> rows, details;
+  std::vector<std::string> classes;
   for (const auto& l : logs) {
-    rows.push_back(row_of(l.log + " (MARVEL)", l.marvel.summary));
-    rows.push_back(row_of(l.log + " (baseline)", l.baseline.summary));
+    for (const LaserRun* run : {&l.marvel, &l.baseline}) {
+      const std::string name = l.log + (run == &l.marvel ? " (MARVEL)" : " (baseline)");
+      rows.push_back(row_of(name, run->summary));
+      details.push_back(detail_row_of(name, run->summary));
+      classes.emplace_back(laser_bars_met(run->summary) ? "met" : "not-met");
+    }
   }
-  report.table({"log / method", "data sets", "points", "true revisits", "correct", "false pos.",
-                "false neg.", "correct new", "ambiguous", "revisits recognised",
-                "loose revisits / recognised", "median pose error", "max pose error", "models",
-                "time", "bars"},
-               rows, "laser-summary");
+  report.table({"log / method", "data sets", "true revisits", "correct", "false pos.", "wrong pose",
+                "false neg.", "correct new", "ambiguous", "recall", "median pose error",
+                "max pose error", "goals"},
+               rows, kLaserSummaryTableId, classes);
+  report.paragraph(
+      "Details: points per data set; recognitions of the right place and the recall when "
+      "wrong-pose recognitions are counted as correct (the scoring without the pose limits); the "
+      "loose revisits and their recall; models at the end; the loop's wall time.");
+  report.table({"log / method", "points", "right place", "recall, any pose",
+                "loose revisits / recall", "models", "time"},
+               details, "laser-details");
   std::vector<std::pair<std::string, std::string>> figs;
   for (const auto& l : logs) {
     figs.emplace_back(trajectory_svg(l, l.marvel, l.log + ": MARVEL"),

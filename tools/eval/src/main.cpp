@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "report.hpp"
 #include "sim_protocol.hpp"
 #include "sim_report.hpp"
+#include "summary_report.hpp"
 
 namespace fs = std::filesystem;
 using namespace marvel::eval;
@@ -27,28 +29,28 @@ std::string json_summary(const LaserRunSummary& s) {
   char buf[640];
   std::snprintf(buf, sizeof buf,
                 "{\"data_sets\": %zu, \"true_revisits\": %zu, \"correct\": %zu, "
-                "\"false_positives\": %zu, \"false_negatives\": %zu, \"correct_new\": %zu, "
-                "\"ambiguous\": %zu, \"revisit_recall\": %.4f, \"median_position_error_m\": %.4f, "
+                "\"false_positives\": %zu, \"wrong_poses\": %zu, \"false_negatives\": %zu, "
+                "\"correct_new\": %zu, \"ambiguous\": %zu, \"revisit_recall\": %.4f, "
+                "\"right_place_recall\": %.4f, \"median_position_error_m\": %.4f, "
                 "\"median_heading_error_deg\": %.4f, \"max_position_error_m\": %.4f, "
                 "\"max_heading_error_deg\": %.4f, \"models\": %zu, \"seconds\": %.2f}",
                 s.data_sets, s.true_revisits, s.correct_recognitions, s.false_positives,
-                s.false_negatives, s.correct_new, s.ambiguous, s.revisit_recall,
-                s.median_position_error_m, s.median_heading_error_deg, s.max_position_error_m,
-                s.max_heading_error_deg, s.models, s.seconds);
+                s.wrong_poses, s.false_negatives, s.correct_new, s.ambiguous, s.revisit_recall,
+                s.right_place_recall, s.median_position_error_m, s.median_heading_error_deg,
+                s.max_position_error_m, s.max_heading_error_deg, s.models, s.seconds);
   return buf;
 }
 
 void print_summary(const std::string& name, const LaserRunSummary& s) {
   std::printf(
-      "laser %-22s data sets %4zu  revisits %4zu  correct %4zu  FP %3zu  FN %3zu  new %4zu  "
-      "ambiguous %3zu  recall %5.1f%% (loose %zu, %.1f%%)  median error %.2f m %.1f deg  max %.2f "
-      "m %.1f deg  "
-      "%.1f s  bars %s\n",
+      "laser %-29s data sets %4zu  revisits %4zu  correct %4zu  FP %3zu  wrong pose %2zu  FN %3zu  "
+      "new %4zu  ambiguous %3zu  recall %5.1f%% (any pose %.1f%%, loose %zu, %.1f%%)  median "
+      "error %.2f m %.1f deg  max %.2f m %.1f deg  %.1f s  goals %s\n",
       name.c_str(), s.data_sets, s.true_revisits, s.correct_recognitions, s.false_positives,
-      s.false_negatives, s.correct_new, s.ambiguous, 100.0 * s.revisit_recall, s.loose_revisits,
-      100.0 * s.loose_recall, s.median_position_error_m, s.median_heading_error_deg,
-      s.max_position_error_m, s.max_heading_error_deg, s.seconds,
-      laser_bars_met(s) ? "met" : "NOT met");
+      s.wrong_poses, s.false_negatives, s.correct_new, s.ambiguous, 100.0 * s.revisit_recall,
+      100.0 * s.right_place_recall, s.loose_revisits, 100.0 * s.loose_recall,
+      s.median_position_error_m, s.median_heading_error_deg, s.max_position_error_m,
+      s.max_heading_error_deg, s.seconds, laser_bars_met(s) ? "met" : "NOT met");
 }
 
 /// Runs the laser part; fills `logs` and the JSON lines. False (with a message) on bad input.
@@ -154,15 +156,6 @@ int main(int argc, char** argv) {
   LaserScoring scoring;
 
   auto* laser = app.add_subcommand("laser", "The online loop over the real laser logs");
-  laser->add_option("--logs", logs_dir, "Directory of the CARMEN *-corrected.log.gz logs")
-      ->required();
-  laser->add_option("--log", names, "Logs to run (default: intel aces csail freiburg-079)");
-  laser->add_option("--out", out_dir, "Report directory (report.html, summary.json)")->required();
-  laser->add_option("--spacing", laser_params.spacing_m, "Path between data sets, m");
-  laser->add_option("--window", laser_params.window_m, "Path merged into a data set, m");
-  laser->add_option("--max-points", laser_params.max_points, "Thinning: squares per data set");
-  laser->add_option("--grid", laser_params.grid_size_ft, "Grid square, ft")
-      ->check(CLI::Range(0.25, 5.0));
   SimProtocolOptions sim_options;
   sim_options.scenes_dir = "sim/scenes";
   auto* sim = app.add_subcommand("sim", "The thesis protocol (8.1-8.7) on the simulated tour");
@@ -172,10 +165,27 @@ int main(int argc, char** argv) {
         ->required();
     sub->add_option("--scenes", sim_options.scenes_dir, "Scene files (for the crate study)");
     sub->add_flag("--quick", sim_options.quick, "Fewer update-parameter variants (8.7)");
+  }
+  for (auto* sub : {laser, all}) {
+    sub->add_option("--logs", logs_dir, "Directory of the CARMEN *-corrected.log.gz logs")
+        ->required();
+    sub->add_option("--log", names, "Logs to run (default: intel aces csail freiburg-079)");
+    sub->add_option("--spacing", laser_params.spacing_m, "Path between data sets, m");
+    sub->add_option("--window", laser_params.window_m, "Path merged into a data set, m");
+    sub->add_option("--max-points", laser_params.max_points, "Thinning: squares per data set");
+    sub->add_option("--grid", laser_params.grid_size_ft, "Grid square, ft")
+        ->check(CLI::Range(0.25, 5.0));
+    sub->add_option("--wrong-pose-m", scoring.wrong_pose_position_m,
+                    "Scoring: a recognition of the right place more than this far from the true "
+                    "pose is a wrong pose (default 1 m)")
+        ->check(CLI::PositiveNumber);
+    sub->add_option("--wrong-pose-deg", scoring.wrong_pose_heading_deg,
+                    "Scoring: ... or turned from it by more than this (default 15 deg)")
+        ->check(CLI::PositiveNumber);
+  }
+  for (auto* sub : {laser, sim, all}) {
     sub->add_option("--out", out_dir, "Report directory (report.html, summary.json)")->required();
   }
-  all->add_option("--logs", logs_dir, "Directory of the CARMEN *-corrected.log.gz logs")
-      ->required();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -187,8 +197,8 @@ int main(int argc, char** argv) {
     std::cerr << "marvel-eval: " << out_dir.string() << ": cannot create: " << ec.message() << '\n';
     return 1;
   }
-  HtmlReport report("MARVEL evaluation (thesis Chapter 8)");
   std::vector<std::string> json;
+  std::optional<SimProtocolResult> sim_result;
   if (sim->parsed() || all->parsed()) {
     auto result = run_sim_protocol(sim_options, [](const std::string& step) {
       std::fprintf(stderr, "marvel-eval: %s\n", step.c_str());
@@ -199,13 +209,17 @@ int main(int argc, char** argv) {
     }
     print_sim(result->summary);
     json.push_back("\"sim\": " + json_sim(result->summary));
-    add_sim_protocol_sections(report, *result);
+    sim_result = std::move(*result);
   }
+  std::vector<LaserLogResult> logs;
   if (laser->parsed() || all->parsed()) {
-    std::vector<LaserLogResult> logs;
     if (!run_laser(logs_dir, out_dir, names, laser_params, scoring, logs, json)) return 1;
-    add_laser_sections(report, logs, laser_params, scoring);
   }
+  // The goals first, then each part's sections.
+  HtmlReport report("MARVEL evaluation (thesis Chapter 8)");
+  add_goals_summary(report, sim_result ? &sim_result->summary : nullptr, logs);
+  if (sim_result) add_sim_protocol_sections(report, *sim_result);
+  if (!logs.empty()) add_laser_sections(report, logs, laser_params, scoring);
   std::string js = "{";
   for (std::size_t i = 0; i < json.size(); ++i) js += (i ? ",\n " : "\n ") + json[i];
   js += "\n}\n";

@@ -189,13 +189,16 @@ void HtmlReport::paragraph(const std::string& text) {
 void HtmlReport::raw(const std::string& html) { body_ += html + "\n"; }
 
 void HtmlReport::table(const std::vector<std::string>& header,
-                       const std::vector<std::vector<std::string>>& rows, const std::string& id) {
+                       const std::vector<std::vector<std::string>>& rows, const std::string& id,
+                       const std::vector<std::string>& row_classes) {
   body_ += id.empty() ? "<table>" : "<table id=\"" + html_escape(id) + "\">";
   body_ += "<tr>";
   for (const auto& h : header) body_ += "<th>" + html_escape(h) + "</th>";
   body_ += "</tr>";
-  for (const auto& r : rows) {
-    body_ += "<tr>";
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto& r = rows[i];
+    const bool classed = i < row_classes.size() && !row_classes[i].empty();
+    body_ += classed ? "<tr class=\"" + html_escape(row_classes[i]) + "\">" : "<tr>";
     for (const auto& c : r) body_ += "<td>" + html_escape(c) + "</td>";
     body_ += "</tr>";
   }
@@ -214,10 +217,14 @@ std::string HtmlReport::html() const {
   return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" +
          html_escape(title_) +
          "</title><style>body{font-family:sans-serif;max-width:1180px;margin:1em auto;padding:0 "
-         "1em;color:#222}table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid "
-         "#bbb;padding:2px 8px;text-align:right}th{background:#f0f0f0}.figs{display:flex;"
-         "flex-wrap:wrap;gap:8px}figure{margin:4px}figcaption{font-size:12px;max-width:520px}"
-         ".pass{color:#080;font-weight:bold}.fail{color:#b00;font-weight:bold}</style></head>"
+         "1em;color:#222}table{border-collapse:collapse;margin:.5em 0;font-size:14px}td,th{border:"
+         "1px solid #bbb;padding:2px 8px;text-align:right}th{background:#f0f0f0}td:first-child{"
+         "text-align:left}.figs{display:flex;flex-wrap:wrap;gap:8px}figure{margin:4px}figcaption{"
+         "font-size:12px;max-width:520px}.pass,tr.met td:last-child{color:#080;font-weight:bold}"
+         ".fail,tr.not-met td:last-child{color:#b00;font-weight:bold}#goals-summary "
+         "td,#goals-summary th{"
+         "text-align:left;white-space:pre-line;vertical-align:top}#laser-summary td,#laser-details "
+         "td{white-space:nowrap}</style></head>"
          "<body>\n<h1>" +
          html_escape(title_) + "</h1>\n" + body_ + "</body></html>\n";
 }

@@ -58,9 +58,12 @@ class HtmlReport {
   void heading(const std::string& text, int level = 2);
   void paragraph(const std::string& text);  ///< Escaped.
   void raw(const std::string& html);        ///< Not escaped (SVG, lists built by the caller).
-  /// A table; cells are escaped. `id` (optional) lets tests and screenshots find it.
+  /// A table; cells are escaped. `id` (optional) lets tests and screenshots find it;
+  /// `row_classes` (optional, one per row, empty for none) are CSS classes of the rows: "met" and
+  /// "not-met" colour the last cell green or red.
   void table(const std::vector<std::string>& header,
-             const std::vector<std::vector<std::string>>& rows, const std::string& id = {});
+             const std::vector<std::vector<std::string>>& rows, const std::string& id = {},
+             const std::vector<std::string>& row_classes = {});
   /// Figures side by side, each with a caption.
   void figures(const std::vector<std::pair<std::string, std::string>>& svg_and_caption);
   [[nodiscard]] std::string html() const;

@@ -51,4 +51,17 @@ struct Point2 {
   return a;
 }
 
+/// How far apart two poses (or two transforms of the same meaning) are.
+struct PoseDifference {
+  double distance_ft = 0.0;  ///< Between the translations.
+  double angle_rad = 0.0;    ///< |wrapped rotation difference|, in [0, pi].
+};
+
+/// The difference between `a` and `b`, e.g. an estimated and a true pose.
+[[nodiscard]] inline PoseDifference pose_difference(const Transform2& a,
+                                                    const Transform2& b) noexcept {
+  return {std::hypot(a.x_ft - b.x_ft, a.y_ft - b.y_ft),
+          std::fabs(wrap_angle(a.theta_rad - b.theta_rad))};
+}
+
 }  // namespace marvel::core
