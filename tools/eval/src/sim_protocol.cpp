@@ -494,11 +494,8 @@ Transform2 true_pose_in_model(const Transform2& model_home, const Transform2& da
 }
 
 PoseError pose_error(const Transform2& estimated, const Transform2& truth) noexcept {
-  PoseError e;
-  e.position_ft = std::hypot(estimated.x_ft - truth.x_ft, estimated.y_ft - truth.y_ft);
-  e.heading_deg = std::fabs(core::recognition::wrap_angle(estimated.theta_rad - truth.theta_rad)) *
-                  180.0 / std::numbers::pi;
-  return e;
+  const core::PoseDifference d = core::pose_difference(estimated, truth);
+  return {.position_ft = d.distance_ft, .heading_deg = d.angle_rad * 180.0 / std::numbers::pi};
 }
 
 LocalisationStats localisation_stats(const std::vector<Trial>& trials, double min_model_fraction,
