@@ -95,6 +95,10 @@ TEST_CASE("marvel --acquire on host-sim homes, visits 8 views and writes the pai
   CHECK(manifest.find("commanded_angle_deg = 315") != std::string::npos);
   CHECK(manifest.find("pairs = 8") != std::string::npos);
   CHECK(manifest.find("left_timestamp_ns = ") != std::string::npos);
+  // The board has (replayed) odometry: it is read at every view and recorded, pose or error.
+  CHECK(count(run.output, ", odometry ") == 8);
+  CHECK(count(manifest, "odometry_x_m = ") + count(manifest, "odometry_error = ") == 8);
+  CHECK(manifest.find("odometry_failures = ") != std::string::npos);
 }
 
 TEST_CASE("marvel --acquire fails with a typed message naming the board key", "[acquire]") {
