@@ -31,6 +31,8 @@ struct CoarseSupport {
   float mean = 0.0f;
 };
 
+/// One channel's matches summarised by kCoarseCellPx cells (written by the channel, read by the
+/// next finer one).
 struct CoarseGrid {
   std::span<CoarseCell> cells;
   int columns = 0;
@@ -39,9 +41,13 @@ struct CoarseGrid {
   void clear() noexcept {
     for (CoarseCell& c : cells.first(static_cast<std::size_t>(columns * rows))) c = CoarseCell{};
   }
-  void add(int x, int y, float d) noexcept {
-    CoarseCell& c =
-        cells[static_cast<std::size_t>((y / kCoarseCellPx) * columns + x / kCoarseCellPx)];
+  [[nodiscard]] std::size_t index(int x, int y) const noexcept {
+    return static_cast<std::size_t>((y / kCoarseCellPx) * columns + x / kCoarseCellPx);
+  }
+  /// Adds a match; it joins the first cluster it lies within `merge_px` of, else starts one,
+  /// else (all kCoarseClusters in use) widens the nearest cluster to include it.
+  void add(int x, int y, float d, float merge_px) noexcept {
+    CoarseCell& c = cells[index(x, y)];
     if (c.count == 0) {
       c.min_disparity = d;
       c.max_disparity = d;
@@ -51,12 +57,45 @@ struct CoarseGrid {
     }
     c.sum_disparity += d;
     ++c.count;
+    std::uint32_t nearest = 0;
+    float nearest_gap = std::numeric_limits<float>::max();
+    for (std::uint32_t k = 0; k < c.clusters; ++k) {
+      const float gap = d < c.cluster_min[k]   ? c.cluster_min[k] - d
+                        : d > c.cluster_max[k] ? d - c.cluster_max[k]
+                                               : 0.0f;
+      if (gap < nearest_gap) {
+        nearest_gap = gap;
+        nearest = k;
+      }
+    }
+    if (c.clusters < kCoarseClusters && nearest_gap > merge_px) {
+      c.cluster_min[c.clusters] = d;
+      c.cluster_max[c.clusters] = d;
+      ++c.clusters;
+      return;
+    }
+    c.cluster_min[nearest] = std::min(c.cluster_min[nearest], d);
+    c.cluster_max[nearest] = std::max(c.cluster_max[nearest], d);
+  }
+  /// True when a match of the 3x3 cells around pixel (x, y) lies within `tol` of d.
+  [[nodiscard]] bool near(int x, int y, float d, float tol) const noexcept {
+    const int cx = x / kCoarseCellPx;
+    const int cy = y / kCoarseCellPx;
+    for (int gy = std::max(cy - 1, 0); gy <= std::min(cy + 1, rows - 1); ++gy) {
+      for (int gx = std::max(cx - 1, 0); gx <= std::min(cx + 1, columns - 1); ++gx) {
+        const CoarseCell& c = cells[static_cast<std::size_t>(gy * columns + gx)];
+        for (std::uint32_t k = 0; k < c.clusters; ++k) {
+          if (d >= c.cluster_min[k] - tol && d <= c.cluster_max[k] + tol) return true;
+        }
+      }
+    }
+    return false;
   }
   /// `out` cell (cx, cy) = the summary of the 3x3 cells around (cx, cy) (same grid size).
-  void summarise_around(const CoarseGrid& out) const noexcept {
+  void summarise_around(std::span<CoarseSummary> out) const noexcept {
     for (int cy = 0; cy < rows; ++cy) {
       for (int cx = 0; cx < columns; ++cx) {
-        CoarseCell s;
+        CoarseSummary s;
         for (int gy = std::max(cy - 1, 0); gy <= std::min(cy + 1, rows - 1); ++gy) {
           for (int gx = std::max(cx - 1, 0); gx <= std::min(cx + 1, columns - 1); ++gx) {
             const CoarseCell& c = cells[static_cast<std::size_t>(gy * columns + gx)];
@@ -72,13 +111,20 @@ struct CoarseGrid {
             s.count += c.count;
           }
         }
-        out.cells[static_cast<std::size_t>(cy * columns + cx)] = s;
+        out[static_cast<std::size_t>(cy * columns + cx)] = s;
       }
     }
   }
-  /// The support around pixel (x, y) of a grid made by summarise_around.
+};
+
+/// The 3x3-cell summaries of the coarser channel (CoarseGrid::summarise_around).
+struct SupportGrid {
+  std::span<const CoarseSummary> cells;
+  int columns = 0;
+
+  /// The support around pixel (x, y).
   [[nodiscard]] CoarseSupport at(int x, int y) const noexcept {
-    const CoarseCell& c =
+    const CoarseSummary& c =
         cells[static_cast<std::size_t>((y / kCoarseCellPx) * columns + x / kCoarseCellPx)];
     CoarseSupport s;
     if (c.count == 0) return s;
@@ -242,7 +288,7 @@ std::uint32_t build_bands(int height, int eps, const StereoWorkspaceView& ws) no
 /// channel's matches allow (see MatchParams::coarse_search_window). Returns the cells that did
 /// not fit.
 std::uint32_t build_plane(const ChannelContext& cx, std::span<const EdgePoint> pts,
-                          const CoarseGrid* window, const StereoWorkspaceView& ws) noexcept {
+                          const SupportGrid* window, const StereoWorkspaceView& ws) noexcept {
   const auto cap = static_cast<std::uint32_t>(ws.plane_cells.size());
   const std::int16_t* bx = ws.band_x.data();
   const float* bxs = ws.band_xs.data();
@@ -300,6 +346,83 @@ std::uint32_t build_plane(const ChannelContext& cx, std::span<const EdgePoint> p
   return dropped;
 }
 
+/// Disparity marker, during a channel's final steps, of a match rejected by step 8 or by the
+/// uniqueness check (kNoDisparity afterwards).
+constexpr float kRejectedDisparity = -2.0e30f;
+
+/// Figural continuity rechecked on a contour's matches that lost points to step 8 or the
+/// uniqueness check, as 5-2.c rechecks it after removing segments: a run of consecutive matched
+/// points (successive disparities within c) next to a rejected point keeps its points only
+/// with at least f measured (non-horizontal) points, and its horizontal points at the ends,
+/// whose interpolation (5-2.a) lost the measured match on one side, are unmatched. Rejected
+/// points stay marked kRejectedDisparity. Returns the points unmatched.
+std::uint32_t recheck_figural(std::span<const EdgePoint> pts, std::span<float> d,
+                              const PlaneParams& prm) noexcept {
+  std::uint32_t removed = 0;
+  const auto matched = [&](std::size_t i) {
+    return d[i] != kNoDisparity && d[i] != kRejectedDisparity;
+  };
+  const auto unmatch = [&](std::size_t i) {
+    d[i] = kNoDisparity;
+    ++removed;
+  };
+  const std::size_t n = pts.size();
+  std::size_t i = 0;
+  while (i < n) {
+    if (!matched(i)) {
+      ++i;
+      continue;
+    }
+    const std::size_t a = i;
+    std::uint32_t measured = 0;
+    for (; i < n && matched(i) && (i == a || std::fabs(d[i] - d[i - 1]) <= prm.contour_jump_px);
+         ++i) {
+      if (pts[i].sign != EdgeSign::horizontal) ++measured;
+    }
+    const std::size_t b = i;  // the run [a, b)
+    const bool lost =
+        (a > 0 && d[a - 1] == kRejectedDisparity) || (b < n && d[b] == kRejectedDisparity);
+    if (!lost) continue;
+    if (measured < prm.figural_continuity_length) {
+      for (std::size_t q = a; q < b; ++q) unmatch(q);
+      continue;
+    }
+    for (std::size_t q = a; q < b && pts[q].sign == EdgeSign::horizontal; ++q) unmatch(q);
+    for (std::size_t q = b; q > a && pts[q - 1].sign == EdgeSign::horizontal; --q) unmatch(q - 1);
+  }
+  return removed;
+}
+
+/// Disparity updating along the matched contour: each measured (non-horizontal) match takes
+/// the mean of the measured matches of its contour within `radius` points of it whose
+/// disparities lie within `gate_px` of its own (on a straight piece of the disparity-space
+/// contour, 5-2.c, the mean of a centred window is the line's value at the point; the mean
+/// averages out the positional noise of single crossings). Horizontal points keep their
+/// interpolated values. `scratch` holds at least pts.size() values.
+void smooth_along_contour(std::span<const EdgePoint> pts, std::span<float> d, int radius,
+                          float gate_px, std::span<float> scratch) noexcept {
+  const auto n = static_cast<int>(pts.size());
+  const auto measured = [&](int q) {
+    return d[static_cast<std::size_t>(q)] != kNoDisparity &&
+           pts[static_cast<std::size_t>(q)].sign != EdgeSign::horizontal;
+  };
+  for (int q = 0; q < n; ++q) {
+    const auto uq = static_cast<std::size_t>(q);
+    scratch[uq] = d[uq];
+    if (!measured(q)) continue;
+    float sum = 0.0f;
+    float count = 0.0f;
+    for (int r = std::max(q - radius, 0); r <= std::min(q + radius, n - 1); ++r) {
+      const auto ur = static_cast<std::size_t>(r);
+      if (!measured(r) || std::fabs(d[ur] - d[uq]) > gate_px) continue;
+      sum += d[ur];
+      count += 1.0f;
+    }
+    scratch[uq] = sum / count;
+  }
+  for (std::size_t q = 0; q < pts.size(); ++q) d[q] = scratch[q];
+}
+
 /// Reported disparity (MatchedEdgel convention) of a precise plane value.
 float output_disparity(const ChannelContext& cx, float value) noexcept {
   return static_cast<float>(cx.cols.raw_min) + value + cx.match->centre_offset_x_px;
@@ -315,7 +438,8 @@ Result<void> StereoMatcher::validate(const EdgeParams& edges, const MatchParams&
       m.vertical_tolerance_px > 8 || std::fabs(m.vertical_offset_px) > 1000.0f ||
       std::fabs(m.centre_offset_x_px) > 10000.0f || std::fabs(m.min_disparity_px) > 10000.0f ||
       std::fabs(m.max_disparity_px) > 10000.0f || !(m.figural_continuity_fraction >= 0.0f) ||
-      m.figural_continuity_fraction > 100.0f || !(m.coarse_consistency_fraction >= 0.0f)) {
+      m.figural_continuity_fraction > 100.0f || !(m.coarse_consistency_fraction >= 0.0f) ||
+      m.disparity_smoothing_points > 64) {
     return std::unexpected(Error::invalid_argument);
   }
   const DisparityColumns c = columns_of(m);
@@ -368,7 +492,7 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
   const EdgeDetector right_detector(right_image_edge_params(edges_, match_.vertical_offset_px));
   CoarseGrid coarse{ws.coarse_a, grid_columns, grid_rows};
   CoarseGrid finer{ws.coarse_b, grid_columns, grid_rows};
-  const CoarseGrid around{ws.coarse_around, grid_columns, grid_rows};
+  const SupportGrid around{ws.coarse_around, grid_columns};
   coarse.clear();
   ChannelContext cx;
   cx.match = &match_;
@@ -410,10 +534,12 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
     cx.coarse_tolerance =
         s > 0 ? match_.coarse_consistency_fraction * edges_.filter_width_px[s - 1] : 0.0f;
     cx.is_output = s + 1 == edges_.scale_count;
+    // Clusters of this channel's matches are kept at the next channel's step-8 tolerance.
+    const float next_tolerance = match_.coarse_consistency_fraction * w;
     cx.scale = s;
     finer.clear();
-    if (cx.use_coarse) coarse.summarise_around(around);
-    const CoarseGrid* window = cx.use_coarse && match_.coarse_search_window ? &around : nullptr;
+    if (cx.use_coarse) coarse.summarise_around(ws.coarse_around);
+    const SupportGrid* window = cx.use_coarse && match_.coarse_search_window ? &around : nullptr;
 
     // Steps 3-5: every left contour's disparity-space plane over the whole disparity range.
     for (std::size_t k = 0; k < contours.size(); ++k) {
@@ -465,10 +591,14 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
           }
         }
         // Step 8: reject matches no coarser match around them supports.
+        bool rejected = false;
         if (matched && cx.use_coarse && support.any &&
-            (d < support.min_disparity - cx.coarse_tolerance ||
-             d > support.max_disparity + cx.coarse_tolerance)) {
+            (match_.coarse_nearest_consistency
+                 ? !coarse.near(p.x_pixel, p.y_px, d, cx.coarse_tolerance)
+                 : (d < support.min_disparity - cx.coarse_tolerance ||
+                    d > support.max_disparity + cx.coarse_tolerance))) {
           matched = false;
+          rejected = true;
           ++ss.coarse_rejected;
         }
         if (mark & stage_mark::matched) ++ss.after_matching;
@@ -478,6 +608,7 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
         if (mark & stage_mark::subsumption) ++ss.after_subsumption;
         if (mark & stage_mark::consistent) ++ss.after_consistency;
         if (matched) disparities[index] = d;
+        if (rejected && match_.final_figural_recheck) disparities[index] = kRejectedDisparity;
         marks[index] = mark;
       }
     }
@@ -492,35 +623,66 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
       const int yr = p.y_px + cx.dy;
       return p.sign != EdgeSign::horizontal && xr >= 0 && xr < width && yr >= 0 && yr < height;
     };
+    // claims: 0 none, 1 one feature, 2 several; owner: the first claimant's point index.
     const ImageU8 claims = ws.edge.visited;
+    const ImageF32 owner = ws.edge.response;  // free until the next channel's edge stage
+    const auto matched_at = [&](std::size_t i) {
+      return disparities[i] != kNoDisparity && disparities[i] != kRejectedDisparity;
+    };
+    // Points of one left contour at most kSameFeaturePoints apart along it are one feature
+    // (a contour stepping sideways puts neighbouring points on one row).
+    constexpr std::size_t kSameFeaturePoints = 2;
+    const auto same_feature = [&](std::size_t i, std::size_t j) {
+      return all[i].contour == all[j].contour && (i > j ? i - j : j - i) <= kSameFeaturePoints;
+    };
     if (match_.unique_right_matches) {
       for (int y = 0; y < height; ++y) {
         std::uint8_t* row = claims.row(y).data();
         for (int x = 0; x < width; ++x) row[x] = 0;
       }
       for (std::size_t i = 0; i < all.size(); ++i) {
-        if (disparities[i] == kNoDisparity) continue;
+        if (!matched_at(i)) continue;
         const int xr = right_column(all[i], disparities[i]);
         if (!claimable(all[i], xr)) continue;
-        std::uint8_t& c = claims(xr, all[i].y_px + cx.dy);
-        if (c < 255) ++c;
+        const int yr = all[i].y_px + cx.dy;
+        std::uint8_t& c = claims(xr, yr);
+        if (c == 0) {
+          c = 1;
+          owner(xr, yr) = static_cast<float>(i);
+        } else if (c == 1 && !same_feature(i, static_cast<std::size_t>(owner(xr, yr)))) {
+          c = 2;
+        }
+      }
+      for (std::size_t i = 0; i < all.size(); ++i) {
+        if (!matched_at(i)) continue;
+        const int xr = right_column(all[i], disparities[i]);
+        if (claimable(all[i], xr) && claims(xr, all[i].y_px + cx.dy) > 1) {
+          disparities[i] = match_.final_figural_recheck ? kRejectedDisparity : kNoDisparity;
+          ++ss.not_unique;
+        }
+      }
+    }
+    // The final figural recheck, then disparity updating along each contour.
+    for (const EdgeContour& contour : contours) {
+      const std::span<const EdgePoint> cp = all.subspan(contour.first, contour.count);
+      const std::span<float> cd = disparities.subspan(contour.first, contour.count);
+      if (match_.final_figural_recheck) ss.removed_recheck += recheck_figural(cp, cd, cx.plane);
+      for (float& v : cd) {
+        if (v == kRejectedDisparity) v = kNoDisparity;
+      }
+      if (match_.disparity_smoothing_points > 0) {
+        smooth_along_contour(cp, cd, static_cast<int>(match_.disparity_smoothing_points),
+                             match_.plane.consistent_disparity_tolerance_px,
+                             ws.plane_scratch->near_distance);
       }
     }
     for (std::size_t i = 0; i < all.size(); ++i) {
       const float d = disparities[i];
       if (d == kNoDisparity) continue;
       const EdgePoint& p = all[i];
-      if (match_.unique_right_matches) {
-        const int xr = right_column(p, d);
-        if (claimable(p, xr) && claims(xr, p.y_px + cx.dy) > 1) {
-          disparities[i] = kNoDisparity;
-          ++ss.not_unique;
-          continue;
-        }
-      }
       marks[i] |= stage_mark::output;
       ++ss.output;
-      finer.add(p.x_pixel, p.y_px, d);
+      finer.add(p.x_pixel, p.y_px, d, next_tolerance);
       if (cx.is_output) {
         MatchedEdgel e;
         e.x_left_px = p.x_px;

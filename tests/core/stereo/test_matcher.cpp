@@ -150,9 +150,10 @@ TEST_CASE("two surfaces at different depths are both recovered") {
     if (std::fabs(e.disparity_px - 3.0) <= 1.0) ++far;
   }
   CAPTURE(s.matched, s.with_truth, s.within_1px, near, far);
-  // Achieved 96.8% of measured edgels within 1 px (mismatches at the occlusion boundaries);
-  // the 97% target of the fronto-parallel and slanted cases is not met here yet.
-  REQUIRE(s.fraction() >= 0.96);
+  // Achieved 99.9% of measured edgels within 1 px (96.8% before step 8 took the nearest
+  // coarser match and the final figural recheck; the mismatches were at the occlusion
+  // boundaries).
+  REQUIRE(s.fraction() >= 0.99);
   REQUIRE(s.interpolated_fraction() >= 0.90);
   REQUIRE(near > 500u);
   REQUIRE(far > 1000u);
@@ -289,4 +290,132 @@ TEST_CASE("a full matcher run allocates nothing") {
   });
   REQUIRE(ok);
   REQUIRE(n > 0u);
+}
+
+namespace {
+
+/// Matches `pair` over 0..24 px with `m` (its range is overwritten) and scores it.
+struct Run {
+  MatchStats stats;
+  Score score;
+  std::size_t between = 0;  ///< Measured edgels with a disparity between the two layers' (±1).
+};
+Run run_with(const SyntheticPair& pair, MatchParams m, double near_d = 14.0, double far_d = 3.0) {
+  m.min_disparity_px = 0;
+  m.max_disparity_px = 24;
+  Bounded<MatchedEdgel> out(edgel_storage());
+  auto st =
+      StereoMatcher(EdgeParams{}, m).run(pair.left.view(), pair.right.view(), workspace(), out);
+  REQUIRE(st.has_value());
+  Run r{*st, score(out, pair), 0};
+  for (const MatchedEdgel& e : out) {
+    if (!e.interpolated && e.disparity_px > far_d + 1.0 && e.disparity_px < near_d - 1.0) {
+      ++r.between;
+    }
+  }
+  return r;
+}
+
+SyntheticPair two_layers() {
+  return render_layers(288, 227,
+                       {Surface{-100, 400, 3.0, 0.0, 31}, Surface{100, 190, 14.0, 0.0, 32}});
+}
+
+}  // namespace
+
+TEST_CASE("step 8 against the nearest coarser match rejects matches between two layers") {
+  const SyntheticPair pair = two_layers();
+  MatchParams range;
+  range.coarse_nearest_consistency = false;
+  const Run a = run_with(pair, range);
+  const Run b = run_with(pair, MatchParams{});
+  std::printf(
+      "step 8 range: %zu measured, %.2f%% within 1 px, %zu between layers; nearest: %zu, "
+      "%.2f%%, %zu\n",
+      a.score.with_truth, 100.0 * a.score.fraction(), a.between, b.score.with_truth,
+      100.0 * b.score.fraction(), b.between);
+  CAPTURE(a.between, b.between, a.score.fraction(), b.score.fraction());
+  REQUIRE(b.stats.scale[2].coarse_rejected > a.stats.scale[2].coarse_rejected);
+  REQUIRE(b.between < a.between);
+  REQUIRE(b.score.fraction() >= a.score.fraction());
+}
+
+TEST_CASE("the final figural recheck unmatches short runs and unanchored interpolations") {
+  const SyntheticPair pair = two_layers();
+  MatchParams off;
+  off.final_figural_recheck = false;
+  const Run a = run_with(pair, off);
+  const Run b = run_with(pair, MatchParams{});
+  std::printf(
+      "recheck off: %zu + %zu interpolated, %.2f%% / %.2f%% within 1 px; on: %zu + %zu, "
+      "%.2f%% / %.2f%% (%u unmatched)\n",
+      a.score.with_truth, a.score.interpolated, 100.0 * a.score.fraction(),
+      100.0 * a.score.interpolated_fraction(), b.score.with_truth, b.score.interpolated,
+      100.0 * b.score.fraction(), 100.0 * b.score.interpolated_fraction(),
+      b.stats.scale[2].removed_recheck);
+  REQUIRE(a.stats.scale[2].removed_recheck == 0u);
+  REQUIRE(b.stats.scale[2].removed_recheck > 0u);
+  REQUIRE(b.score.matched < a.score.matched);
+  REQUIRE(b.score.fraction() >= a.score.fraction());
+  REQUIRE(b.score.interpolated_fraction() >= a.score.interpolated_fraction());
+}
+
+TEST_CASE("disparity updating along the contour averages out the crossings' noise") {
+  const SyntheticPair pair = render_layers(288, 227, {Surface{-100, 400, 7.3, 0.0, 91}});
+  const auto mean_error = [&](std::uint32_t points) {
+    MatchParams m = params_for(0, 24);
+    m.disparity_smoothing_points = points;
+    Bounded<MatchedEdgel> out(edgel_storage());
+    REQUIRE(StereoMatcher(EdgeParams{}, m)
+                .run(pair.left.view(), pair.right.view(), workspace(), out)
+                .has_value());
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (const MatchedEdgel& e : out) {
+      if (e.interpolated) continue;
+      sum += std::fabs(e.disparity_px - 7.3);
+      ++n;
+    }
+    REQUIRE(n > 2000u);
+    return sum / static_cast<double>(n);
+  };
+  const double raw = mean_error(0);
+  const double smoothed = mean_error(3);
+  std::printf("mean |error| of measured edgels: %.3f px per crossing, %.3f px updated\n", raw,
+              smoothed);
+  REQUIRE(smoothed < raw);
+  MatchParams bad = params_for(0, 24);
+  bad.disparity_smoothing_points = 65;
+  REQUIRE(StereoMatcher::validate(EdgeParams{}, bad).error() == Error::invalid_argument);
+}
+
+TEST_CASE("uniqueness counts claims by left features, not by points of one contour") {
+  // Oblique step edges, about 35 deg from the rows, 9 px disparity: neighbouring points of a
+  // contour share rows, and their matches can round to one right column without being two
+  // features. A second edge 9 px to the right makes a true second claimant for a wrong match.
+  TestImage left(288, 227, 60), right(288, 227, 60);
+  const double step = 1.0 / std::tan(35.0 * 3.14159265358979 / 180.0);  // x per row
+  const auto coverage = [](int x, double e) { return std::clamp(x + 0.5 - e, 0.0, 1.0); };
+  for (int y = 0; y < 227; ++y) {
+    const double e = 40.0 + step * (y % 113);
+    for (int x = 0; x < 288; ++x) {
+      left.at(x, y) = marvel::test::stereo::to_u8(60.0 + 120.0 * coverage(x, e));
+      right.at(x, y) = marvel::test::stereo::to_u8(60.0 + 120.0 * coverage(x, e - 9.0));
+    }
+  }
+  Bounded<MatchedEdgel> out(edgel_storage());
+  auto st = StereoMatcher(EdgeParams{}, params_for(0, 24))
+                .run(left.view(), right.view(), workspace(), out);
+  REQUIRE(st.has_value());
+  std::size_t good = 0;
+  for (const MatchedEdgel& e : out) {
+    if (std::fabs(e.disparity_px - 9.0) <= 0.5) ++good;
+  }
+  const ScaleMatchStats& fine = st->scale[2];
+  std::printf("oblique edge: %zu matched (%zu within 0.5 px), %u not unique, %u points\n",
+              out.size(), good, fine.not_unique, fine.left_edges.points);
+  CAPTURE(out.size(), good, fine.not_unique, fine.left_edges.points);
+  REQUIRE(fine.not_unique == 0u);
+  REQUIRE(good >= out.size() * 9 / 10);
+  REQUIRE(out.size() >= fine.left_edges.points / 2);
 }

@@ -34,11 +34,11 @@ struct PlaneParams {
   /// f (3.4.2): a matched contour needs at least this many matched (non-horizontal) points.
   std::uint32_t figural_continuity_length = 6;
   /// g (3.4.3): largest |d disparity / d arc length| of a line segment of a matched contour.
-  /// The thesis only orders it (g < c, h). 0.1 px per point was chosen on the simulated rooms
-  /// and Middlebury (docs/tools/marvel-stereo.md): at 1.0 the wandering matches of weak
-  /// contour pieces pass (simulated 1-px share 89.9 %, tsukuba bad-1.0 8.0 %); at 0.1
-  /// 96.1 % and 3.5 %, at a lower density.
-  float disparity_gradient_limit = 0.1f;
+  /// The thesis only orders it (g < c, h). 0.125 px per point (one plane column per 8 contour
+  /// points) was chosen on the simulated rooms and Middlebury (docs/tools/marvel-stereo.md): at
+  /// 1.0 the wandering matches of weak contour pieces pass (simulated 1-px share 89.9 %,
+  /// tsukuba bad-1.0 8.0 %); at 0.1 96.1 % and 3.5 %, at a lower density.
+  float disparity_gradient_limit = 0.125f;
   /// Deviation allowed from the straight-line (split-and-merge) approximation (3.4.3: 2 px).
   float line_tolerance_px = 2.0f;
   /// xi (3.5.1): a subsuming match may fall this many points short of one end of the other.

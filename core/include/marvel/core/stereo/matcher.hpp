@@ -63,6 +63,23 @@ struct MatchParams {
   /// a right crossing (on the epipolar row) claimed by two or more left points of the channel
   /// is a match of none of them; it removes most matches of half-occluded left edges.
   bool unique_right_matches = true;
+  /// Step 8 against the nearest coarser match: a match is consistent when one of the coarser
+  /// channel's matches in the 3x3 cells around it lies within the step-8 tolerance of it (its
+  /// clusters, see CoarseCell). False: within the tolerance of the range those matches span,
+  /// which lets through matches between the two sides of a depth discontinuity.
+  bool coarse_nearest_consistency = true;
+  /// Figural continuity (5-2.b) rechecked on the channel's matches after steps 6 and 8 and the
+  /// uniqueness check, as 5-2.c rechecks it after removing segments: runs of a contour's
+  /// matched points with fewer than f measured points are unmatched, and so are horizontal
+  /// points whose interpolation (5-2.a) lost the measured match at one end.
+  bool final_figural_recheck = true;
+  /// Disparity updating along the matched contour (after the recheck): a measured match takes
+  /// the mean of the measured matches of its contour within this many points of it whose
+  /// disparities lie within plane.consistent_disparity_tolerance_px of its own; on a straight
+  /// piece of the disparity-space contour (5-2.c) that is the line's value at the point, with
+  /// the positional noise of single crossings averaged out. 0 keeps every crossing's own value.
+  /// 0..64.
+  std::uint32_t disparity_smoothing_points = 3;
 };
 
 /// Counters of one channel (filter scale).
@@ -83,6 +100,8 @@ struct ScaleMatchStats {
   std::uint32_t coarse_resolved = 0;  ///< Ambiguous points resolved by the coarser channel (6).
   std::uint32_t coarse_rejected = 0;  ///< Matches inconsistent with the coarser channel (8).
   std::uint32_t not_unique = 0;       ///< Matches sharing their right crossing (uniqueness).
+  /// Matches unmatched by the final figural recheck (MatchParams::final_figural_recheck).
+  std::uint32_t removed_recheck = 0;
   /// Contours with fewer than f non-horizontal points: no plane is built for them (they cannot
   /// pass 5-2.b); their points carry no stage marks.
   std::uint32_t skipped_contours = 0;
@@ -97,8 +116,26 @@ struct MatchStats {
   std::uint32_t output_dropped = 0;  ///< Edgels the output had no room for.
 };
 
-/// Summary of one channel's matches in one kCoarseCellPx square, for steps 6 and 8.
+/// Disparity clusters kept per kCoarseCellPx cell for step 8
+/// (MatchParams::coarse_nearest_consistency).
+inline constexpr std::uint32_t kCoarseClusters = 4;
+
+/// One channel's matches in one kCoarseCellPx square, for steps 6 and 8: their range, sum and
+/// count, and up to kCoarseClusters disjoint disparity intervals that hold them all (a match
+/// within the next channel's step-8 tolerance of an interval joins it; when all are in use
+/// the nearest interval is widened).
 struct CoarseCell {
+  float min_disparity = 0.0f;
+  float max_disparity = 0.0f;
+  float sum_disparity = 0.0f;
+  std::uint32_t count = 0;
+  std::array<float, kCoarseClusters> cluster_min{};
+  std::array<float, kCoarseClusters> cluster_max{};
+  std::uint32_t clusters = 0;
+};
+
+/// The matches of the 3x3 cells around a cell: range, sum and count (steps 6, 8, search window).
+struct CoarseSummary {
   float min_disparity = 0.0f;
   float max_disparity = 0.0f;
   float sum_disparity = 0.0f;
@@ -145,7 +182,7 @@ struct StereoWorkspaceView {
   PlaneScratch* plane_scratch = nullptr;
   std::span<CoarseCell> coarse_a;
   std::span<CoarseCell> coarse_b;
-  std::span<CoarseCell> coarse_around;  ///< The coarser channel's 3x3-cell summaries.
+  std::span<CoarseSummary> coarse_around;  ///< The coarser channel's 3x3-cell summaries.
 };
 
 /// All storage of the stereo stage for capacity profile P (thesis 3.1-3.5): filter planes,
@@ -194,7 +231,7 @@ struct StereoWorkspace {
   PlaneScratch plane_scratch{};
   std::array<CoarseCell, kCoarseCells> coarse_a{};
   std::array<CoarseCell, kCoarseCells> coarse_b{};
-  std::array<CoarseCell, kCoarseCells> coarse_around{};
+  std::array<CoarseSummary, kCoarseCells> coarse_around{};
 
   [[nodiscard]] StereoWorkspaceView view() noexcept {
     StereoWorkspaceView v;
