@@ -217,7 +217,7 @@ int main(int argc, char** argv) {
   }
   // The goals first, then each part's sections.
   HtmlReport report("MARVEL evaluation (thesis Chapter 8)");
-  add_goals_summary(report, sim_result ? &sim_result->summary : nullptr, logs);
+  add_goals_summary(report, sim_result ? &sim_result->summary : nullptr, logs, scoring);
   if (sim_result) add_sim_protocol_sections(report, *sim_result);
   if (!logs.empty()) add_laser_sections(report, logs, laser_params, scoring);
   std::string js = "{";

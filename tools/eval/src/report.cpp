@@ -223,7 +223,8 @@ std::string HtmlReport::html() const {
          "font-size:12px;max-width:520px}.pass,tr.met td:last-child{color:#080;font-weight:bold}"
          ".fail,tr.not-met td:last-child{color:#b00;font-weight:bold}#goals-summary "
          "td,#goals-summary th{"
-         "text-align:left;white-space:pre-line;vertical-align:top}#laser-summary td,#laser-details "
+         "text-align:left;white-space:pre-line;vertical-align:top}#goals-summary "
+         "td:nth-child(n+2){white-space:pre}#laser-summary td,#laser-details "
          "td{white-space:nowrap}</style></head>"
          "<body>\n<h1>" +
          html_escape(title_) + "</h1>\n" + body_ + "</body></html>\n";

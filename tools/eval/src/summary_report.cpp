@@ -32,7 +32,7 @@ bool all_logs(const std::vector<LaserLogResult>& logs,
 }  // namespace
 
 void add_goals_summary(HtmlReport& report, const SimSummary* sim,
-                       const std::vector<LaserLogResult>& laser) {
+                       const std::vector<LaserLogResult>& laser, const LaserScoring& scoring) {
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> classes;
   auto add = [&](std::vector<std::string> row, bool met) {
@@ -84,8 +84,24 @@ void add_goals_summary(HtmlReport& report, const SimSummary* sim,
         all_logs(laser, laser_bar_pose));
   }
   report.heading("Summary: the goals");
-  report.table({"Goal", "Ours", "Thesis (simulated rooms) / baseline (laser logs)", "Result"}, rows,
-               kGoalsTableId, classes);
+  report.table({"Goal", "Ours", "Thesis / baseline", "Result"}, rows, kGoalsTableId, classes);
+  std::string note;
+  if (sim != nullptr) {
+    note =
+        "Simulated rooms: the thesis' figures on its rooms (8.2-8.3) beside ours, at the "
+        "thesis thresholds on the 1 ft grid.";
+  }
+  if (!laser.empty()) {
+    note += std::string(note.empty() ? "" : " ") +
+            "Laser logs, per log: the baseline (the same refinement from the identity "
+            "transform, in the same run) beside ours; a wrong pose is a recognition of the right "
+            "place whose pose is more than " +
+            fixed(scoring.wrong_pose_position_m, 1) + " m or " +
+            fixed(scoring.wrong_pose_heading_deg, 0) +
+            " deg off, counted against the no-false-positive goal; pose errors are those of the "
+            "correct recognitions.";
+  }
+  if (!note.empty()) report.paragraph(note);
 }
 
 }  // namespace marvel::eval

@@ -14,8 +14,9 @@ namespace marvel::eval {
 inline constexpr const char* kGoalsTableId = "goals-summary";
 
 /// Appends the goals table: the simulated protocol's goals when `sim` is given, the laser
-/// logs' goals when `laser` is non-empty.
+/// logs' goals when `laser` is non-empty (scored with `scoring`, whose pose limits the note
+/// under the table names).
 void add_goals_summary(HtmlReport& report, const SimSummary* sim,
-                       const std::vector<LaserLogResult>& laser);
+                       const std::vector<LaserLogResult>& laser, const LaserScoring& scoring);
 
 }  // namespace marvel::eval
