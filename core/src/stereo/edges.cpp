@@ -10,6 +10,9 @@
 // The kernels pass 32-byte vectors between always-inlined helpers of internal linkage; no ABI
 // boundary is crossed, so GCC's note on the AVX calling convention does not apply.
 #pragma GCC diagnostic ignored "-Wpsabi"
+// No multiply-add contraction (GCC's default for C++ where the target has FMA, e.g. AArch64):
+// every instance computes every pixel with the same IEEE operations.
+#pragma GCC optimize("fp-contract=off")
 
 namespace marvel::core::stereo {
 namespace {
@@ -112,7 +115,7 @@ constexpr std::array<std::uint64_t, 256> kSpreadBits = [] {
 }();
 
 // The kernels, once for the baseline instruction set and, on x86-64, once for AVX2 (chosen at
-// run time; no FMA, so both give the same bytes).
+// run time; no fused multiply-add, so both give the same bytes).
 namespace baseline {
 #include "edges_kernels.hpp"  // NOLINT(bugprone-suspicious-include)
 }  // namespace baseline

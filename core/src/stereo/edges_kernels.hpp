@@ -3,12 +3,11 @@
 // Every pixel is computed by the same IEEE operations in every instance (no fused multiply-add
 // is enabled), so all instances give the same bytes.
 
-/// Eight floats / eight 32-bit lanes (GCC vector extension: one AVX2 register, or two SSE2 or
-/// NEON registers).
-using FV = float __attribute__((vector_size(32)));
-using IV = std::int32_t __attribute__((vector_size(32)));
-using U8V = std::uint8_t __attribute__((vector_size(8)));
+/// kLanes floats / 32-bit lanes (GCC vector extension: one AVX2 register, or two SSE2 or NEON
+/// registers). A multiple of 8 (the bit planes are written a byte at a time).
 constexpr int kLanes = 8;
+using FV = float __attribute__((vector_size(4 * kLanes)));
+using IV = std::int32_t __attribute__((vector_size(4 * kLanes)));
 
 [[gnu::always_inline]] inline FV load_fv(const float* p) noexcept {
   FV v;
@@ -167,7 +166,8 @@ using MaskOf = std::conditional_t<std::is_same_v<V, float>, int, IV>;
 
 /// Lane i all ones where bit i of `bits` is set.
 [[gnu::always_inline]] inline IV lanes_of(unsigned bits) noexcept {
-  const IV lane_bit{1, 2, 4, 8, 16, 32, 64, 128};
+  IV lane_bit;
+  for (int i = 0; i < kLanes; ++i) lane_bit[i] = 1 << i;
   return IV((IV{} + static_cast<std::int32_t>(bits)) & lane_bit) != 0;
 }
 
@@ -180,9 +180,23 @@ struct RowBits {
   BitWord* le_down;   ///< |v(x, y)| <= |v(x, y + 1)| (written when row y + 1 is known).
 };
 
-/// Pixel x of a plane's word array (bit planes are byte-addressed, little-endian words).
-[[gnu::always_inline]] inline void put_byte(BitWord* plane, int byte, unsigned bits) noexcept {
-  reinterpret_cast<unsigned char*>(plane)[byte] = static_cast<unsigned char>(bits);
+/// The kLanes bits of pixels x.. (x a multiple of 8) into a plane (bit planes are
+/// byte-addressed, little-endian words).
+[[gnu::always_inline]] inline void put_lanes(BitWord* plane, int x, unsigned bits) noexcept {
+  for (int i = 0; i < kLanes / 8; ++i) {
+    reinterpret_cast<unsigned char*>(plane)[x / 8 + i] = static_cast<unsigned char>(bits >> 8 * i);
+  }
+}
+
+/// Byte i of dst = bit i of `bits` + 2 * bit i of `bits2`, for i < kLanes (eight bytes per
+/// table lookup).
+[[gnu::always_inline]] inline void spread_lanes(std::uint8_t* dst, unsigned bits,
+                                                unsigned bits2) noexcept {
+  for (int i = 0; i < kLanes / 8; ++i) {
+    const std::uint64_t v =
+        kSpreadBits[(bits >> 8 * i) & 0xffu] | kSpreadBits[(bits2 >> 8 * i) & 0xffu] << 1;
+    std::memcpy(dst + 8 * i, &v, sizeof v);
+  }
 }
 
 /// big, nonneg and le_right of row `m` into `b`, and le_down of the row above (`up`, pixels
@@ -199,11 +213,11 @@ void row_bits(const float* __restrict m, const float* __restrict u, int w, float
   for (; x + kLanes < w; x += kLanes) {
     const FV c = load_fv(m + x);
     const FV ac = abs_of(c);
-    put_byte(b.big, x / 8, lane_bits(IV(ac > dead_zone)));
-    put_byte(b.nonneg, x / 8, lane_bits(IV(c >= 0.0f)));
-    put_byte(b.le_right, x / 8, lane_bits(IV(ac <= abs_of(load_fv(m + x + 1)))));
+    put_lanes(b.big, x, lane_bits(IV(ac > dead_zone)));
+    put_lanes(b.nonneg, x, lane_bits(IV(c >= 0.0f)));
+    put_lanes(b.le_right, x, lane_bits(IV(ac <= abs_of(load_fv(m + x + 1)))));
     if (up_le_down != nullptr) {
-      put_byte(up_le_down, x / 8, lane_bits(IV(abs_of(load_fv(u + x)) <= ac)));
+      put_lanes(up_le_down, x, lane_bits(IV(abs_of(load_fv(u + x)) <= ac)));
     }
   }
   for (; x < w; ++x) {
@@ -319,10 +333,10 @@ void classify_row(ConstImageF32 resp, int y, const Thresholds& t, const BitWord*
   const float* __restrict m = resp.row(y).data();
   const float* __restrict u = resp.row(y > 0 ? y - 1 : y).data();
   const float* __restrict d = resp.row(y + 1 < h ? y + 1 : y).data();
-  const auto cand_bits = [&](int x) {  // 8 bits from pixel x on
-    std::uint16_t two = 0;
-    std::memcpy(&two, reinterpret_cast<const unsigned char*>(cand) + x / 8, sizeof two);
-    return static_cast<unsigned>(two >> (x % 8)) & 0xffu;
+  const auto cand_bits = [&](int x) {  // kLanes bits from pixel x on
+    std::uint32_t four = 0;
+    std::memcpy(&four, reinterpret_cast<const unsigned char*>(cand) + x / 8, sizeof four);
+    return static_cast<unsigned>(four >> (x % 8)) & ((1u << kLanes) - 1u);
   };
   const auto count = [&](const CodeBits& b) {
     n.positive += static_cast<std::uint32_t>(std::popcount(b.positive));
@@ -367,11 +381,8 @@ void classify_row(ConstImageF32 resp, int y, const Thresholds& t, const BitWord*
     const SlopeTests<FV> st = slope_tests<FV>(l, r, load_fv(u + x), load_fv(d + x), t);
     const CodeBits b =
         code_bits(bits, lane_bits(st.strong), lane_bits(st.horizontal), lane_bits(st.falling));
-    const std::uint64_t code_bytes =
-        kSpreadBits[b.positive | b.horizontal] | kSpreadBits[b.negative | b.horizontal] << 1;
-    const std::uint64_t mark_bytes = kSpreadBits[b.positive | b.negative | b.horizontal];
-    std::memcpy(codes + x, &code_bytes, kLanes);
-    std::memcpy(pending + x, &mark_bytes, kLanes);
+    spread_lanes(codes + x, b.positive | b.horizontal, b.negative | b.horizontal);
+    spread_lanes(pending + x, b.positive | b.negative | b.horizontal, 0u);
     count(b);
     const unsigned row_edges = t.subpixel ? b.positive | b.negative : 0u;
     if (row_edges == 0) {
