@@ -168,16 +168,6 @@ struct Step {
 // 4-neighbours first so chains follow thin lines, then diagonals; fixed order (deterministic).
 constexpr std::array<Step, 8> kNeighbours{
     {{1, 0}, {0, 1}, {-1, 0}, {0, -1}, {1, 1}, {-1, 1}, {-1, -1}, {1, -1}}};
-/// kNeighbours[i].dx + 1 and .dy + 1 in bits 2i..2i+1 (the walk's step without a table load).
-constexpr unsigned pack_steps(bool dy) {
-  unsigned bits = 0;
-  for (std::size_t i = 0; i < kNeighbours.size(); ++i) {
-    bits |= static_cast<unsigned>((dy ? kNeighbours[i].dy : kNeighbours[i].dx) + 1) << (2 * i);
-  }
-  return bits;
-}
-constexpr unsigned kDxPacked = pack_steps(false);
-constexpr unsigned kDyPacked = pack_steps(true);
 
 /// Links the marked pixels into 8-connected contours ordered by arc length; `pending` is 1
 /// exactly where a code is set and is consumed. Seeds in raster order; from each seed two walks
@@ -197,10 +187,9 @@ void link_contours(const EdgeMaps& maps, ImageU8 pending, std::uint32_t scale,
   const float* const subs = maps.subpixel_dx.row(0).data();
   const std::ptrdiff_t ss = maps.subpixel_dx.stride();
   const auto sc = static_cast<std::uint8_t>(scale);
-  // Bit i: neighbour kNeighbours[i] of (x, y) is pending (one branch-free load each inside
-  // the image, checked one by one on its border).
-  const auto free_neighbours = [=](int x, int y) -> unsigned {
-    const std::uint8_t* m = pend + y * ps + x;
+  // Bit i: neighbour kNeighbours[i] of (x, y) (at m in the pending plane) is pending (one
+  // branch-free load each inside the image, checked one by one on its border).
+  const auto free_neighbours = [=](const std::uint8_t* m, int x, int y) -> unsigned {
     if (static_cast<unsigned>(x - 1) < static_cast<unsigned>(w - 2) &&
         static_cast<unsigned>(y - 1) < static_cast<unsigned>(h - 2)) {
       const std::uint8_t* u = m - ps;
@@ -226,6 +215,14 @@ void link_contours(const EdgeMaps& maps, ImageU8 pending, std::uint32_t scale,
     e.x_pixel = static_cast<std::int16_t>(x);
     return e;
   };
+  // Walk steps of kNeighbours[i]: the change of x, of y and of the pending-plane offset.
+  std::array<int, 8> step_x{}, step_y{};
+  std::array<std::ptrdiff_t, 8> step_at{};
+  for (std::size_t i = 0; i < kNeighbours.size(); ++i) {
+    step_x[i] = kNeighbours[i].dx;
+    step_y[i] = kNeighbours[i].dy;
+    step_at[i] = kNeighbours[i].dx + kNeighbours[i].dy * ps;
+  }
   std::uint32_t kept_points = 0, kept_contours = 0, dropped_points = 0, dropped_contours = 0;
   for (int y0 = 0; y0 < h; ++y0) {
     const std::uint8_t* pending_row = pend + y0 * ps;
@@ -259,14 +256,19 @@ void link_contours(const EdgeMaps& maps, ImageU8 pending, std::uint32_t scale,
       for (int pass = 0; pass < 2; ++pass) {
         int cx = x0;
         int cy = y0;
+        std::uint8_t* at = pend + y0 * ps + x0;
         while (count < kMaxContourLength) {
-          const unsigned free = free_neighbours(cx, cy);
+          const unsigned free = free_neighbours(at, cx, cy);
           if (free == 0) break;
-          const int i = std::countr_zero(free);
-          cx += static_cast<int>((kDxPacked >> (2 * i)) & 3u) - 1;
-          cy += static_cast<int>((kDyPacked >> (2 * i)) & 3u) - 1;
-          pend[cy * ps + cx] = 0;
-          if (!points.push(make_point(cx, cy, id))) {
+          const auto i = static_cast<std::size_t>(std::countr_zero(free));
+          cx += step_x[i];
+          cy += step_y[i];
+          at += step_at[i];
+          *at = 0;
+          if (points.emplace(static_cast<float>(cx) + subs[cy * ss + cx],
+                             static_cast<std::int16_t>(cy),
+                             static_cast<EdgeSign>(codes[cy * cs + cx] - 1), sc, 0.0f, id,
+                             static_cast<std::int16_t>(cx)) == nullptr) {
             ++dropped_points;
             break;
           }
