@@ -93,7 +93,7 @@ set +e
 timeout --kill-after=10 "${limit}" "${qemu}" -accel tcg -cpu max -m 768 -smp 1 \
   -nodefaults -no-reboot -display none -serial stdio -monitor none -nic none \
   -kernel "${assets}/vmlinuz" -initrd "${work}/initrd.img" \
-  -append "console=ttyS0 panic=-1 loglevel=4 quiet" </dev/null 2>&1 |
+  -append "console=ttyS0 panic=-1 loglevel=4 quiet no_timer_check" </dev/null 2>&1 |
   tee "${log}" | sed -u 's/\r$//'
 qemu_status="${PIPESTATUS[0]}"
 set -e

@@ -291,6 +291,16 @@ class StepDirWorld final : public TableWorld {
     const double expected = static_cast<double>(steps_per_table_rev_) / views;
     int view_moves = 0;
     bool counts_right = true;
+    if (const std::size_t homing = homing_end(); homing > 0) {
+      CheckLog::note(fmt("homing: %.2f -> ", steps_.front().before_deg) +
+                     fmt("%.2f deg, ", steps_[homing - 1].after_deg) + std::to_string(homing) +
+                     " pulses (the switch activated at pulse " + std::to_string(homing_steps_) +
+                     ")");
+    }
+    CheckLog::note(command_starts_.size() > 1
+                       ? "moves cut at the " + std::to_string(command_starts_.size()) +
+                             " DIR sets of the driver's commands"
+                       : std::string("moves cut at pauses on view angles (no DIR sets traced)"));
     const std::vector<Move> moves = split_moves(step_deg);
     for (const auto& m : moves) {
       const bool from_view = near_view(m.start_deg, step_deg);
@@ -332,20 +342,29 @@ class StepDirWorld final : public TableWorld {
     double after_deg = 0.0;
   };
 
-  /// A move is the steps between two stops at view angles. The firmware stops at each view for
-  /// a capture (at least a frame period); a busy machine also pauses it mid-move, and near a
+  /// The moves after homing (which ends on the step that activates the switch: the homing
+  /// search passes views too, and a pause of a busy machine there must not split it).
+  /// Each command of the driver begins by setting DIR, which the tracer sees even when the level
+  /// stays: the steps between two such sets are one commanded move. Without them (no DIR sets
+  /// traced), a move is the steps between two stops at view angles. The firmware stops at each view
+  /// for a capture (at least a frame period); a busy machine also pauses it mid-move, and near a
   /// view the ramp's last and first steps are slow (start rate 200 Hz: 5 ms). So among the steps
   /// taken within a few steps of a view angle the table has moved on to (half a view step from
   /// the move's start), the one after the longest pause starts the next move, if that pause is
   /// longer than the slowest ramp step.
   [[nodiscard]] std::vector<Move> split_moves(double step_deg) const {
     std::vector<Move> out;
-    if (steps_.empty()) return out;
-    auto gap = [&](std::size_t i) {
-      return i == 0 ? 0.0 : steps_[i].time_s - steps_[i - 1].time_s;
-    };
-    std::vector<std::size_t> starts{0};
-    std::size_t i = 1;
+    const std::size_t homing = homing_end();
+    if (homing >= steps_.size()) return out;
+    std::vector<std::size_t> starts{homing};
+    if (command_starts_.size() > 1) {
+      // The driver sets DIR (and EN) at the start of every command: exact move boundaries.
+      for (const std::size_t start : command_starts_) {
+        if (start > homing && start < steps_.size()) starts.push_back(start);
+      }
+      return moves_from(starts);
+    }
+    std::size_t i = homing + 1;
     while (i < steps_.size()) {
       const double from = steps_[starts.back()].before_deg;
       if (near_view(steps_[i].before_deg, step_deg) &&
@@ -355,12 +374,18 @@ class StepDirWorld final : public TableWorld {
         for (; j < steps_.size() && near_view(steps_[j].before_deg, step_deg); ++j) {
           if (gap(j) > gap(best)) best = j;
         }
-        if (gap(best) > 0.010) starts.push_back(best);
+        if (gap(best) > kPauseS) starts.push_back(best);
         i = std::max(j, i + 1);
         continue;
       }
       ++i;
     }
+    return moves_from(starts);
+  }
+
+  /// The moves starting at step indices `starts` (ascending), each up to the next.
+  [[nodiscard]] std::vector<Move> moves_from(const std::vector<std::size_t>& starts) const {
+    std::vector<Move> out;
     for (std::size_t k = 0; k < starts.size(); ++k) {
       const std::size_t first = starts[k];
       const std::size_t last = k + 1 < starts.size() ? starts[k + 1] - 1 : steps_.size() - 1;
@@ -374,6 +399,19 @@ class StepDirWorld final : public TableWorld {
     }
     return out;
   }
+
+  /// Time between step i and the one before it (0 for the first).
+  [[nodiscard]] double gap(std::size_t i) const {
+    return i == 0 ? 0.0 : steps_[i].time_s - steps_[i - 1].time_s;
+  }
+  /// Steps of the homing: up to the switch's activation and on at the homing pace until the
+  /// first pause (the driver sees the switch's edge event a step or so late).
+  [[nodiscard]] std::size_t homing_end() const {
+    std::size_t end = homing_steps_;
+    while (end > 0 && end < steps_.size() && gap(end) <= kPauseS) ++end;
+    return end;
+  }
+  static constexpr double kPauseS = 0.010;  ///< Longer than the slowest ramp step (5 ms).
 
   StepDirWorld(GpioSimChip chip, GpioTrace trace, std::array<std::uint32_t, 4> offsets,
                const boards::GpioStepDirTurntable& c, hal::Clock& clock)
@@ -409,9 +447,17 @@ class StepDirWorld final : public TableWorld {
       const double before = rig_.angle_deg();
       step_high_ = high;
       (void)rig_.step().set(high);
-      if (rising) steps_.push_back({e.time_s, before, rig_.angle_deg()});
+      if (rising) {
+        steps_.push_back({e.time_s, before, rig_.angle_deg()});
+        if (homing_steps_ == 0 && rig_.home().get().value_or(false)) {
+          homing_steps_ = steps_.size();  // the first activation of the switch ends homing
+        }
+      }
     } else if (e.offset == offsets_[1]) {
       (void)rig_.dir().set(high);
+      if (command_starts_.empty() || command_starts_.back() != steps_.size()) {
+        command_starts_.push_back(steps_.size());
+      }
     } else if (e.offset == offsets_[3]) {
       (void)rig_.enable().set(enable_active_low_ ? !high : high);
     }
@@ -438,6 +484,8 @@ class StepDirWorld final : public TableWorld {
   bool pressed_ = false;
   std::uint64_t switch_presses_ = 0;
   std::vector<StepPulse> steps_;
+  std::size_t homing_steps_ = 0;             ///< Steps up to the first activation of the switch.
+  std::vector<std::size_t> command_starts_;  ///< Step index at each DIR set (a command).
   std::string chip_label_;
 };
 
