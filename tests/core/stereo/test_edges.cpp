@@ -313,6 +313,48 @@ TEST_CASE("fast path: classification and linking equal the reference rules on it
   }
 }
 
+TEST_CASE("fast path: small and odd image sizes equal the reference rules at every border") {
+  // Widths around the 8-pixel vectors and the 64-pixel words of the classification's bit
+  // planes, heights down to one row: random and checkerboard images, each pixel's code,
+  // offset, the counts and the contours as the rule-by-rule reference gives them.
+  marvel::test::stereo::Rng rng(11);
+  const std::pair<int, int> sizes[] = {{1, 1},  {2, 3},   {5, 1},   {9, 9},   {10, 2},
+                                       {17, 4}, {63, 20}, {64, 64}, {65, 33}, {129, 7}};
+  for (const auto& [w, h] : sizes) {
+    for (int pattern = 0; pattern < 2; ++pattern) {
+      TestImage img(w, h);
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          img.at(x, y) = pattern == 0 ? static_cast<std::uint8_t>(rng.next() % 256)
+                                      : static_cast<std::uint8_t>((x / 3 + y / 2) % 2 ? 200 : 30);
+        }
+      }
+      EdgeBuffers buf(w, h);
+      for (const float shift : {0.0f, 0.4f}) {
+        EdgeParams p;
+        p.vertical_shift_px = shift;
+        for (std::uint32_t s = 0; s < p.scale_count; ++s) {
+          CAPTURE(w, h, pattern, shift, s);
+          const CoreRun c = core_run(img.view(), p, s, buf);
+          const ref::Plane resp{w, h, c.response};
+          const float slope = static_cast<float>(
+              ref::make_kernels(p.filter_width_px[s], ref::Kernel::discrete_laplacian)
+                  .unit_step_slope);
+          const ref::Crossings x = ref::crossings(resp, p, slope);
+          REQUIRE(x.codes == c.codes);
+          REQUIRE(std::memcmp(x.dx.data(), c.dx.data(), x.dx.size() * sizeof(float)) == 0);
+          REQUIRE(x.stats.positive == c.stats.positive);
+          REQUIRE(x.stats.negative == c.stats.negative);
+          REQUIRE(x.stats.horizontal == c.stats.horizontal);
+          REQUIRE(x.stats.rejected_weak == c.stats.rejected_weak);
+          const ref::Linked l = ref::link(c.codes, c.dx, w, h, s);
+          REQUIRE(same_contours(l.points, l.contours, c.points, c.contours));
+        }
+      }
+    }
+  }
+}
+
 TEST_CASE(
     "fast path: the response equals the reference Gaussian + Laplacian within float rounding") {
   // Tolerance: |difference| <= 1e-4 of the response of a 255-level step (float sums in another
