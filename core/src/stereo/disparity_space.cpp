@@ -7,6 +7,13 @@
 namespace marvel::core::stereo {
 namespace {
 
+/// std::lround of a float (halves away from zero), inline: exact, since a float plus 0.5 is
+/// exact in double.
+constexpr long round_to_long(float v) noexcept {
+  const double x = static_cast<double>(v);
+  return x >= 0.0 ? static_cast<long>(x + 0.5) : -static_cast<long>(0.5 - x);
+}
+
 /// Flag bit of a cell already taken by a track while following (5-1).
 constexpr std::uint8_t kClaimed = 0x80;
 
@@ -397,7 +404,7 @@ void consistent(const DisparityPlane& p, PlaneScratch& s, const PlaneParams& prm
     }
   }
   const auto bin_of = [&](float d) {
-    const long b = std::lround(static_cast<double>(d));
+    const long b = round_to_long(d);
     return static_cast<std::uint32_t>(std::clamp(b, 0L, static_cast<long>(p.disparities) - 1));
   };
   bool any_ambiguous = false;

@@ -9,6 +9,13 @@
 namespace marvel::core::stereo {
 namespace {
 
+/// std::lround of a float (halves away from zero), inline: exact, since a float plus 0.5 is
+/// exact in double.
+constexpr long round_to_long(float v) noexcept {
+  const double x = static_cast<double>(v);
+  return x >= 0.0 ? static_cast<long>(x + 0.5) : -static_cast<long>(0.5 - x);
+}
+
 /// The disparity columns of the plane in raw pixel shifts x_left - x_right (integers).
 struct DisparityColumns {
   int raw_min = 0;
@@ -160,6 +167,10 @@ struct ChannelContext {
   int dy = 0;
   int width = 0;
   int height = 0;
+  int eps = 0;                      ///< epsilon, rows.
+  const EdgeMaps* right = nullptr;  ///< The right image's maps of the channel (sub-pixel x).
+  /// Row offsets of the band in order of preference: 0, -1, +1, -2, +2, ...
+  std::array<int, 2 * kMaxVerticalTolerance + 1> order{};
   bool use_coarse = false;
   float coarse_tolerance = 0.0f;
   bool is_output = false;
@@ -168,115 +179,47 @@ struct ChannelContext {
 
 constexpr std::size_t sign_index(EdgeSign s) noexcept { return s == EdgeSign::positive ? 0 : 1; }
 
-/// Lists the right image's positive and negative crossings of each row, x ascending (3.3: the
-/// bit maps RP and RN, stored by row). Returns the crossings that did not fit.
-std::uint32_t index_right_crossings(const EdgeMaps& maps, int width, int height,
-                                    const StereoWorkspaceView& ws) noexcept {
-  const auto cap = static_cast<std::uint32_t>(std::min(ws.right_x.size(), ws.right_xs.size()));
+/// 64-bit words of one row of a crossing bit map of `width` pixels.
+constexpr int row_words(int width) noexcept { return (width + 63) / 64; }
+
+/// Marks the right image's positive and negative crossings of each row in the bit maps RP and
+/// RN of 3.3: bit x of words [(2y + sign) * row_words(width), ...) of ws.right_bits.
+void mark_right_crossings(const EdgeMaps& maps, int width, int height,
+                          const StereoWorkspaceView& ws) noexcept {
+  const int words = row_words(width);
   const std::uint8_t positive = code_of(EdgeSign::positive);
   const std::uint8_t negative = code_of(EdgeSign::negative);
-  std::uint32_t n = 0;
-  std::uint32_t dropped = 0;
+  constexpr std::uint64_t kLow7 = 0x7F7F7F7F7F7F7F7Full;
+  constexpr std::uint64_t kOnes = 0x0101010101010101ull;
+  // Bit 7 of each byte -> 8 packed bits (byte k -> bit k): exact, the partial products do not
+  // overlap.
+  constexpr std::uint64_t kGather = 0x0102040810204080ull;
   for (int y = 0; y < height; ++y) {
     const std::uint8_t* codes = maps.codes.row(y).data();
-    const float* sub = maps.subpixel_dx.row(y).data();
-    for (std::size_t si = 0; si < 2; ++si) {
-      ws.right_rows[2 * static_cast<std::size_t>(y) + si] = n;
-      const std::uint8_t want = si == 0 ? positive : negative;
-      const auto emit = [&](int at) {
-        if (n >= cap) {
-          ++dropped;
-          return;
-        }
-        ws.right_x[n] = static_cast<std::int16_t>(at);
-        ws.right_xs[n] = static_cast<float>(at) + sub[at];
-        ++n;
+    std::uint64_t* pos = ws.right_bits.data() + static_cast<std::size_t>(2 * y * words);
+    std::uint64_t* neg = pos + words;
+    for (int w = 0; w < words; ++w) {
+      pos[w] = 0;
+      neg[w] = 0;
+    }
+    int x = 0;
+    // 8 pixels at a time: the bytes equal to a code as bit 7 of each byte (exact, no carries).
+    for (; x + 8 <= width; x += 8) {
+      std::uint64_t word = 0;
+      std::memcpy(&word, codes + x, sizeof word);
+      const auto bits_of = [&](std::uint8_t want) {
+        const std::uint64_t v = word ^ (kOnes * want);
+        const std::uint64_t hits = ~(((v & kLow7) + kLow7) | v | kLow7);
+        return ((hits >> 7) * kGather) >> 56;
       };
-      const std::uint64_t pattern = 0x0101010101010101ull * want;
-      int x = 0;
-      // 8 pixels at a time: the bytes equal to `want` as bit 7 of each byte (exact, no carries).
-      for (; x + 8 <= width; x += 8) {
-        std::uint64_t word = 0;
-        std::memcpy(&word, codes + x, sizeof word);
-        const std::uint64_t v = word ^ pattern;
-        constexpr std::uint64_t kLow7 = 0x7F7F7F7F7F7F7F7Full;
-        for (std::uint64_t hits = ~(((v & kLow7) + kLow7) | v | kLow7); hits != 0;
-             hits &= hits - 1) {
-          emit(x + std::countr_zero(hits) / 8);
-        }
-      }
-      for (; x < width; ++x) {
-        if (codes[x] == want) emit(x);
-      }
+      pos[x / 64] |= bits_of(positive) << (x % 64);
+      neg[x / 64] |= bits_of(negative) << (x % 64);
+    }
+    for (; x < width; ++x) {
+      if (codes[x] == positive) pos[x / 64] |= std::uint64_t{1} << (x % 64);
+      if (codes[x] == negative) neg[x / 64] |= std::uint64_t{1} << (x % 64);
     }
   }
-  ws.right_rows[2 * static_cast<std::size_t>(height)] = n;
-  return dropped;
-}
-
-/// One row list of right crossings taking part in a band: entries [cur, end) still to merge.
-struct Source {
-  std::uint32_t cur;
-  std::uint32_t end;
-  std::uint8_t bit;
-};
-
-/// Merges the by-row lists into the +-epsilon bands of every right row (see
-/// StereoWorkspaceView::band_x), once per channel, so that each left point reads one list.
-/// Returns the band entries that did not fit.
-std::uint32_t build_bands(int height, int eps, const StereoWorkspaceView& ws) noexcept {
-  constexpr int kMaxSources = 2 * kBandMargin + 1;
-  const auto cap = static_cast<std::uint32_t>(
-      std::min({ws.band_x.size(), ws.band_xs.size(), ws.band_flags.size()}));
-  const std::int16_t* rx = ws.right_x.data();
-  std::uint32_t n = 0;
-  std::uint32_t dropped = 0;
-  std::array<Source, kMaxSources> src;
-  for (int r = -kBandMargin; r < height + kBandMargin; ++r) {
-    for (std::size_t si = 0; si < 2; ++si) {
-      ws.band_rows[2 * static_cast<std::size_t>(r + kBandMargin) + si] = n;
-      // Sources in order of preference: rows r + 0, -1, +1, -2, +2, ...
-      int sources = 0;
-      for (int a = 0; a <= 2 * eps; ++a) {
-        const int e = (a % 2 == 0) ? a / 2 : -(a + 1) / 2;
-        const int yr = r + e;
-        if (yr < 0 || yr >= height) continue;
-        const std::size_t list = 2 * static_cast<std::size_t>(yr) + si;
-        if (ws.right_rows[list] == ws.right_rows[list + 1]) continue;
-        src[static_cast<std::size_t>(sources++)] =
-            Source{ws.right_rows[list], ws.right_rows[list + 1],
-                   e == 0 ? kPlaneOnEpipolar : kPlaneNearEpipolar};
-      }
-      // Merge, x ascending; the first source with a crossing at an x gives its sub-pixel x.
-      for (;;) {
-        int best_x = std::numeric_limits<int>::max();
-        for (int j = 0; j < sources; ++j) {
-          const Source& u = src[static_cast<std::size_t>(j)];
-          if (u.cur < u.end && rx[u.cur] < best_x) best_x = rx[u.cur];
-        }
-        if (best_x == std::numeric_limits<int>::max()) break;
-        std::uint8_t flags = 0;
-        float xs = 0.0f;
-        for (int j = 0; j < sources; ++j) {
-          Source& u = src[static_cast<std::size_t>(j)];
-          if (u.cur >= u.end || rx[u.cur] != best_x) continue;
-          if (flags == 0) xs = ws.right_xs[u.cur];
-          flags |= u.bit;
-          ++u.cur;
-        }
-        if (n >= cap) {
-          ++dropped;
-          continue;
-        }
-        ws.band_x[n] = static_cast<std::int16_t>(best_x);
-        ws.band_xs[n] = xs;
-        ws.band_flags[n] = flags;
-        ++n;
-      }
-    }
-  }
-  ws.band_rows[2 * static_cast<std::size_t>(height + 2 * kBandMargin)] = n;
-  return dropped;
 }
 
 /// Fills the sparse disparity-space plane of one contour (3.3): row i lists, columns
@@ -289,13 +232,14 @@ std::uint32_t build_bands(int height, int eps, const StereoWorkspaceView& ws) no
 /// not fit.
 std::uint32_t build_plane(const ChannelContext& cx, std::span<const EdgePoint> pts,
                           const SupportGrid* window, const StereoWorkspaceView& ws) noexcept {
+  constexpr int kMaxSources = 2 * kMaxVerticalTolerance + 1;
   const auto cap = static_cast<std::uint32_t>(ws.plane_cells.size());
-  const std::int16_t* bx = ws.band_x.data();
-  const float* bxs = ws.band_xs.data();
-  const std::uint8_t* bflags = ws.band_flags.data();
   const float raw_min = static_cast<float>(cx.cols.raw_min);
   // Output disparity d of column k is about raw_min + k + centre offset.
   const float column_of_d = -raw_min - cx.match->centre_offset_x_px;
+  const int words = row_words(cx.width);
+  std::array<const std::uint64_t*, kMaxSources> bits{};
+  std::array<const float*, kMaxSources> sub{};
   std::uint32_t n = 0;
   std::uint32_t dropped = 0;
   ws.plane_offsets[0] = 0;
@@ -304,41 +248,65 @@ std::uint32_t build_plane(const ChannelContext& cx, std::span<const EdgePoint> p
     const bool horizontal = p.sign == EdgeSign::horizontal;
     ws.horizontal[i] = horizontal ? 1 : 0;
     const int r = p.y_px + cx.dy;
-    if (!horizontal && r >= -kBandMargin && r < cx.height + kBandMargin) {
-      const int base = p.x_pixel - cx.cols.raw_min;  // right column of k = 0
-      int k_lo = 0;
-      int k_hi = cx.cols.count - 1;
-      if (window != nullptr) {
-        const CoarseSupport sup = window->at(p.x_pixel, p.y_px);
-        if (sup.any) {
-          k_lo = std::max(k_lo, static_cast<int>(std::floor(sup.min_disparity -
-                                                            cx.coarse_tolerance + column_of_d)) -
-                                    1);
-          k_hi = std::min(k_hi, static_cast<int>(std::ceil(sup.max_disparity + cx.coarse_tolerance +
-                                                           column_of_d)) +
-                                    1);
-        }
+    if (horizontal) {
+      ws.plane_offsets[i + 1] = n;
+      continue;
+    }
+    // The rows of the band in order of preference, r + 0, -1, +1, -2, +2, ...: the first with
+    // a crossing at a column gives its sub-pixel x.
+    int sources = 0;
+    bool on_row = false;  // row r itself is a source (the first)
+    const std::size_t sign_words = sign_index(p.sign) * static_cast<std::size_t>(words);
+    for (int a = 0; a <= 2 * cx.eps; ++a) {
+      const int yr = r + cx.order[static_cast<std::size_t>(a)];
+      if (yr < 0 || yr >= cx.height) continue;
+      if (a == 0) on_row = true;
+      const auto j = static_cast<std::size_t>(sources++);
+      bits[j] = ws.right_bits.data() + 2 * static_cast<std::size_t>(yr * words) + sign_words;
+      sub[j] = cx.right->subpixel_dx.row(yr).data();
+    }
+    const int base = p.x_pixel - cx.cols.raw_min;  // right column of k = 0
+    int k_lo = 0;
+    int k_hi = cx.cols.count - 1;
+    if (window != nullptr) {
+      const CoarseSupport sup = window->at(p.x_pixel, p.y_px);
+      if (sup.any) {
+        k_lo = std::max(k_lo, static_cast<int>(std::floor(sup.min_disparity - cx.coarse_tolerance +
+                                                          column_of_d)) -
+                                  1);
+        k_hi = std::min(
+            k_hi,
+            static_cast<int>(std::ceil(sup.max_disparity + cx.coarse_tolerance + column_of_d)) + 1);
       }
-      const int x_lo = std::max(0, base - k_hi);
-      const int x_hi = std::min(cx.width - 1, base - k_lo);
-      if (x_lo <= x_hi) {
-        const std::size_t list = 2 * static_cast<std::size_t>(r + kBandMargin) + sign_index(p.sign);
-        const std::int16_t* first = bx + ws.band_rows[list];
-        const std::int16_t* last = bx + ws.band_rows[list + 1];
-        const std::int16_t* lo = std::lower_bound(first, last, x_lo);
-        const std::int16_t* hi = lo;
-        while (hi != last && *hi <= x_hi) ++hi;
-        // Right x descending = column ascending.
-        for (const std::int16_t* q = hi; q != lo;) {
-          --q;
-          const auto c = static_cast<std::size_t>(q - bx);
-          if (n >= cap) {
-            ++dropped;
-            continue;
-          }
-          ws.plane_cells[n++] = PlaneEntry{(p.x_px - bxs[c]) - raw_min,
-                                           static_cast<std::uint16_t>(base - *q), bflags[c]};
+    }
+    const int x_lo = std::max(0, base - k_hi);
+    const int x_hi = std::min(cx.width - 1, base - k_lo);
+    // Right x descending = column ascending.
+    for (int w = sources > 0 && x_lo <= x_hi ? x_hi / 64 : -1; w >= 0 && w >= x_lo / 64; --w) {
+      const std::uint64_t on = on_row ? bits[0][w] : 0;
+      std::uint64_t near = 0;
+      for (int j = on_row ? 1 : 0; j < sources; ++j) near |= bits[static_cast<std::size_t>(j)][w];
+      std::uint64_t any = on | near;
+      if (w == x_hi / 64 && x_hi % 64 != 63) any &= (std::uint64_t{2} << (x_hi % 64)) - 1;
+      if (w == x_lo / 64) any &= ~std::uint64_t{0} << (x_lo % 64);
+      while (any != 0) {
+        const int bit = 63 - std::countl_zero(any);
+        any &= ~(std::uint64_t{1} << bit);
+        const int x = w * 64 + bit;
+        const auto flags = static_cast<std::uint8_t>(((on >> bit) & 1u ? kPlaneOnEpipolar : 0) |
+                                                     ((near >> bit) & 1u ? kPlaneNearEpipolar : 0));
+        std::size_t u = 0;  // the first source with the crossing
+        if (((on >> bit) & 1u) == 0) {
+          u = on_row ? 1 : 0;
+          while (((bits[u][w] >> bit) & 1u) == 0) ++u;
         }
+        const float xs = static_cast<float>(x) + sub[u][x];
+        if (n >= cap) {
+          ++dropped;
+          continue;
+        }
+        ws.plane_cells[n++] =
+            PlaneEntry{(p.x_px - xs) - raw_min, static_cast<std::uint16_t>(base - x), flags};
       }
     }
     ws.plane_offsets[i + 1] = n;
@@ -435,11 +403,11 @@ Result<void> StereoMatcher::validate(const EdgeParams& edges, const MatchParams&
   if (!std::isfinite(m.min_disparity_px) || !std::isfinite(m.max_disparity_px) ||
       !std::isfinite(m.centre_offset_x_px) || !std::isfinite(m.vertical_offset_px) ||
       m.min_disparity_px > m.max_disparity_px || m.vertical_tolerance_px < 0 ||
-      m.vertical_tolerance_px > 8 || std::fabs(m.vertical_offset_px) > 1000.0f ||
-      std::fabs(m.centre_offset_x_px) > 10000.0f || std::fabs(m.min_disparity_px) > 10000.0f ||
-      std::fabs(m.max_disparity_px) > 10000.0f || !(m.figural_continuity_fraction >= 0.0f) ||
-      m.figural_continuity_fraction > 100.0f || !(m.coarse_consistency_fraction >= 0.0f) ||
-      m.disparity_smoothing_points > 64) {
+      m.vertical_tolerance_px > kMaxVerticalTolerance ||
+      std::fabs(m.vertical_offset_px) > 1000.0f || std::fabs(m.centre_offset_x_px) > 10000.0f ||
+      std::fabs(m.min_disparity_px) > 10000.0f || std::fabs(m.max_disparity_px) > 10000.0f ||
+      !(m.figural_continuity_fraction >= 0.0f) || m.figural_continuity_fraction > 100.0f ||
+      !(m.coarse_consistency_fraction >= 0.0f) || m.disparity_smoothing_points > 64) {
     return std::unexpected(Error::invalid_argument);
   }
   const DisparityColumns c = columns_of(m);
@@ -474,8 +442,7 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
   if (ws.coarse_a.size() < static_cast<std::size_t>(grid_columns * grid_rows) ||
       ws.coarse_b.size() < static_cast<std::size_t>(grid_columns * grid_rows) ||
       ws.coarse_around.size() < static_cast<std::size_t>(grid_columns * grid_rows) ||
-      ws.right_rows.size() < 2 * static_cast<std::size_t>(height) + 1 ||
-      ws.band_rows.size() < 2 * static_cast<std::size_t>(height + 2 * kBandMargin) + 1) {
+      ws.right_bits.size() < 2 * static_cast<std::size_t>(height * row_words(width))) {
     return std::unexpected(Error::capacity_exceeded);
   }
   MatchStats st;
@@ -500,6 +467,11 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
   cx.dy = static_cast<int>(std::lround(static_cast<double>(match_.vertical_offset_px)));
   cx.width = width;
   cx.height = height;
+  cx.eps = match_.vertical_tolerance_px;
+  for (int a = 0; a <= 2 * kMaxVerticalTolerance; ++a) {
+    cx.order[static_cast<std::size_t>(a)] = (a % 2 == 0) ? a / 2 : -(a + 1) / 2;
+  }
+  cx.right = &ws.right_maps;
   const auto d_count = static_cast<std::uint32_t>(cx.cols.count);
 
   for (std::uint32_t s = 0; s < edges_.scale_count; ++s) {
@@ -513,8 +485,7 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
     if (!re) return std::unexpected(re.error());
     ss.left_edges = *le;
     ss.right_edges = *re;
-    ss.right_dropped = index_right_crossings(ws.right_maps, width, height, ws) +
-                       build_bands(height, match_.vertical_tolerance_px, ws);
+    mark_right_crossings(ws.right_maps, width, height, ws);
     ws.point_counts[s] = static_cast<std::uint32_t>(points.size());
     ws.contour_counts[s] = static_cast<std::uint32_t>(contours.size());
     std::span<std::uint8_t> marks = ws.marks[s];
@@ -616,8 +587,7 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
     // epipolar row) is a match of none of them.
     const std::span<const EdgePoint> all = points.items();
     const auto right_column = [&](const EdgePoint& p, float d) {
-      return static_cast<int>(
-          std::lround(static_cast<double>(p.x_px - (d - match_.centre_offset_x_px))));
+      return static_cast<int>(round_to_long(p.x_px - (d - match_.centre_offset_x_px)));
     };
     const auto claimable = [&](const EdgePoint& p, int xr) {
       const int yr = p.y_px + cx.dy;

@@ -30,7 +30,7 @@ struct MatchParams {
   float min_disparity_px = 0.0f;
   float max_disparity_px = 64.0f;
   /// epsilon (3.1 step 4.a): right rows y + dy - epsilon .. y + dy + epsilon are searched, to
-  /// absorb a slight vertical misalignment. Pixels, 0..8.
+  /// absorb a slight vertical misalignment. Pixels, 0..kMaxVerticalTolerance.
   std::int32_t vertical_tolerance_px = 1;
   /// dy: cy_right - cy_left, the difference of the calibrated image centres, pixels. Left row
   /// y is compared with right row y + round(dy). (Simulated thesis rig: 111.585 - 112.75.)
@@ -86,7 +86,7 @@ struct MatchParams {
 struct ScaleMatchStats {
   EdgeStats left_edges;
   EdgeStats right_edges;
-  std::uint32_t right_dropped = 0;  ///< Right crossings the by-row lists had no room for.
+  std::uint32_t right_dropped = 0;  ///< Right crossings the +-epsilon band lists had no room for.
   PlaneStats plane;                 ///< Summed over the left contours' planes.
   /// Left contour points with exactly one surviving match after each stage (Figs. 3-11..3-16),
   /// then the channel's output after steps 6 and 8.
@@ -142,8 +142,8 @@ struct CoarseSummary {
   std::uint32_t count = 0;
 };
 
-/// Rows above and below the image for which right-crossing bands exist (the largest epsilon).
-inline constexpr int kBandMargin = 8;
+/// Largest epsilon (MatchParams::vertical_tolerance_px).
+inline constexpr int kMaxVerticalTolerance = 8;
 
 /// Disparity marker of a contour point without a match (point_disparities).
 inline constexpr float kNoDisparity = -1.0e30f;
@@ -163,22 +163,11 @@ struct StereoWorkspaceView {
   std::span<PlaneEntry> plane_cells;        ///< kMaxPlaneEntries: one sparse plane.
   std::span<std::uint32_t> plane_offsets;   ///< kMaxContourLength + 1.
   std::span<std::uint8_t> horizontal;       ///< kMaxContourLength.
-  /// The right image's positive and negative zero crossings of the current channel by row,
-  /// x ascending: list (y, sign) is entries [right_rows[2y + sign], right_rows[2y + sign + 1])
-  /// of right_x (pixel column) and right_xs (sub-pixel x); sign 0 positive, 1 negative.
-  std::span<std::int16_t> right_x;
-  std::span<float> right_xs;
-  std::span<std::uint32_t> right_rows;  ///< 2 * height + 1.
-  /// The same lists merged over the +-epsilon band of right row r (rows r - epsilon ..
-  /// r + epsilon), r = -kBandMargin .. height + kBandMargin - 1: band (r, sign) is entries
-  /// [band_rows[2(r + kBandMargin) + sign], ... + 1) of band_x, band_xs (sub-pixel x from the
-  /// nearest row with a crossing at that column: r, r - 1, r + 1, ...) and band_flags
-  /// (kPlaneOnEpipolar when row r has it, kPlaneNearEpipolar when another row of the band has).
-  std::span<std::int16_t> band_x;
-  std::span<float> band_xs;
-  std::span<std::uint8_t> band_flags;
-  std::span<std::uint32_t> band_rows;  ///< 2 * (height + 2 * kBandMargin) + 1.
-  std::span<PlaneRow> rows;            ///< kMaxContourLength.
+  /// The right image's positive and negative zero crossings of the current channel as bit maps
+  /// (RP and RN of 3.3): bit x of row y, sign s (0 positive, 1 negative) is bit x % 64 of word
+  /// (2y + s) * ceil(width / 64) + x / 64.
+  std::span<std::uint64_t> right_bits;
+  std::span<PlaneRow> rows;  ///< kMaxContourLength.
   PlaneScratch* plane_scratch = nullptr;
   std::span<CoarseCell> coarse_a;
   std::span<CoarseCell> coarse_b;
@@ -219,14 +208,8 @@ struct StereoWorkspace {
   std::array<PlaneEntry, kMaxPlaneEntries> plane_cells{};
   std::array<std::uint32_t, kMaxContourLength + 1> plane_offsets{};
   std::array<std::uint8_t, kMaxContourLength> horizontal{};
-  std::array<std::int16_t, P.max_edge_points> right_x{};
-  std::array<float, P.max_edge_points> right_xs{};
-  std::array<std::uint32_t, static_cast<std::size_t>(2 * kHeight + 1)> right_rows{};
-  std::array<std::int16_t, 3 * P.max_edge_points> band_x{};
-  std::array<float, 3 * P.max_edge_points> band_xs{};
-  std::array<std::uint8_t, 3 * P.max_edge_points> band_flags{};
-  std::array<std::uint32_t, static_cast<std::size_t>(2 * (kHeight + 2 * kBandMargin) + 1)>
-      band_rows{};
+  std::array<std::uint64_t, static_cast<std::size_t>(2 * kHeight * ((kWidth + 63) / 64))>
+      right_bits{};
   std::array<PlaneRow, kMaxContourLength> rows{};
   PlaneScratch plane_scratch{};
   std::array<CoarseCell, kCoarseCells> coarse_a{};
@@ -253,13 +236,7 @@ struct StereoWorkspace {
     v.plane_cells = plane_cells;
     v.plane_offsets = plane_offsets;
     v.horizontal = horizontal;
-    v.right_x = right_x;
-    v.right_xs = right_xs;
-    v.right_rows = right_rows;
-    v.band_x = band_x;
-    v.band_xs = band_xs;
-    v.band_flags = band_flags;
-    v.band_rows = band_rows;
+    v.right_bits = right_bits;
     v.rows = rows;
     v.plane_scratch = &plane_scratch;
     v.coarse_a = coarse_a;
