@@ -85,12 +85,30 @@ TEST_CASE("the chain turns an 8-view visit into a floor data set without allocat
   CHECK(b.views() == 8);
   const std::vector<core::features::DataPoint> first(b.data_set().begin(), b.data_set().end());
   CHECK(first.size() >= 5);
-  // Every data point is a square centre on the 1 ft grid, weight one (4.4).
-  for (const auto& d : first) {
-    CHECK(std::fabs(d.x_ft - (std::floor(d.x_ft) + 0.5)) < 1e-9);
-    CHECK(std::fabs(d.y_ft - (std::floor(d.y_ft) + 0.5)) < 1e-9);
+  // One point per occupied 1 ft square, weight one (4.4), at the mean of the edge midpoints
+  // in it (feature_mean): inside its square, and not every one at the centre.
+  int off_centre = 0;
+  for (std::size_t i = 0; i < first.size(); ++i) {
+    const auto& d = first[i];
     CHECK(d.weight == 1.0);
+    if (std::fabs(d.x_ft - (std::floor(d.x_ft) + 0.5)) > 1e-6) ++off_centre;
+    for (std::size_t j = 0; j < i; ++j) {
+      CHECK_FALSE((std::floor(first[j].x_ft) == std::floor(d.x_ft) &&
+                   std::floor(first[j].y_ft) == std::floor(d.y_ft)));
+    }
   }
+  CHECK(off_centre > 0);
+  int inside_edge_square = 0;
+  for (const auto& d : first) {
+    for (const auto& e : b.data_set_edges()) {
+      if (std::floor(e.midpoint.x_mm / 304.8) == std::floor(d.x_ft) &&
+          std::floor(e.midpoint.y_mm / 304.8) == std::floor(d.y_ft)) {
+        ++inside_edge_square;
+        break;
+      }
+    }
+  }
+  CHECK(inside_edge_square == static_cast<int>(first.size()));
   // Edges of every view carry their view index.
   std::vector<int> per_view(8, 0);
   for (const auto& e : b.data_set_edges()) {
@@ -144,4 +162,110 @@ TEST_CASE("the chain reports misuse and bad input as errors, blank views as empt
   broken.match.max_disparity_px = -1.0f;
   core::pipeline::DataSetBuilder bad(arena(), rig, broken);
   CHECK(bad.begin().error() == core::Error::invalid_argument);
+  for (const double limit : {-1.0, static_cast<double>(NAN)}) {
+    core::pipeline::DataSetParams p = *params;
+    p.max_position_uncertainty_ft = limit;
+    core::pipeline::DataSetBuilder b2(arena(), rig, p);
+    CHECK(b2.begin().error() == core::Error::invalid_argument);
+  }
+}
+
+namespace {
+
+/// A vertical edge with its midpoint at (x, y) ft and uncertainty bounds `span_ft` long in y.
+core::features::VerticalEdge edge_at(double x_ft, double y_ft, double span_ft = 0.5) {
+  core::features::VerticalEdge e;
+  e.midpoint = {x_ft * 304.8, y_ft * 304.8, 1000.0};
+  e.uncertainty.min = {e.midpoint.x_mm, e.midpoint.y_mm - 0.5 * span_ft * 304.8, 1000.0};
+  e.uncertainty.max = {e.midpoint.x_mm, e.midpoint.y_mm + 0.5 * span_ft * 304.8, 1000.0};
+  e.midpoint_disparity_px = 10.0;
+  return e;
+}
+
+}  // namespace
+
+TEST_CASE("data points lie at the square centre or at the mean of their edges", "[pipeline]") {
+  // Two edges in square (2, 3), one in (-1, 0); the same square is marked once (4.4).
+  const std::vector<core::features::VerticalEdge> edges{edge_at(2.2, 3.1), edge_at(2.6, 3.5),
+                                                        edge_at(-0.75, 0.25)};
+  std::vector<core::features::GridCell> cells(16);
+  std::vector<core::features::DataPoint> storage(16);
+  core::Bounded<core::features::DataPoint> out(storage);
+  core::features::FloorGridParams grid;
+
+  auto stats = core::pipeline::build_data_set(
+      edges, grid, core::pipeline::PointPosition::square_centre, cells, out);
+  REQUIRE(stats.has_value());
+  CHECK(stats->duplicates == 1);
+  REQUIRE(out.size() == 2);
+  // Sorted by (y, x) square: (-1, 0) first.
+  CHECK(out[0].x_ft == Approx(-0.5));
+  CHECK(out[0].y_ft == Approx(0.5));
+  CHECK(out[1].x_ft == Approx(2.5));
+  CHECK(out[1].y_ft == Approx(3.5));
+
+  stats = core::pipeline::build_data_set(edges, grid, core::pipeline::PointPosition::feature_mean,
+                                         cells, out);
+  REQUIRE(stats.has_value());
+  REQUIRE(out.size() == 2);
+  CHECK(out[0].x_ft == Approx(-0.75));
+  CHECK(out[0].y_ft == Approx(0.25));
+  CHECK(out[1].x_ft == Approx(2.4));
+  CHECK(out[1].y_ft == Approx(3.3));
+  CHECK(out[1].weight == 1.0);
+
+  // At a 2 ft grid the squares are (-1, 0) and (1, 1).
+  grid.grid_size_ft = 2.0;
+  stats = core::pipeline::build_data_set(edges, grid, core::pipeline::PointPosition::feature_mean,
+                                         cells, out);
+  REQUIRE(stats.has_value());
+  REQUIRE(out.size() == 2);
+  CHECK(out[1].x_ft == Approx(2.4));
+
+  // Bad grid parameters are the grid stage's errors.
+  grid.grid_size_ft = 0.0;
+  CHECK(core::pipeline::build_data_set(edges, grid, core::pipeline::PointPosition::feature_mean,
+                                       cells, out)
+            .error() == core::Error::invalid_argument);
+}
+
+TEST_CASE("edges with too uncertain a floor position are left out of the data set", "[pipeline]") {
+  const core::StereoRig rig = sim::world::thesis_rig();
+  auto params = core::pipeline::data_set_params_for(rig, 1.0);
+  REQUIRE(params.has_value());
+  const auto& views = visit_views();
+  auto edges_with = [&](double limit_ft, std::uint32_t& left_out) {
+    core::pipeline::DataSetParams p = *params;
+    p.max_position_uncertainty_ft = limit_ft;
+    core::pipeline::DataSetBuilder b(arena(), rig, p);
+    left_out = 0;
+    REQUIRE(b.begin().has_value());
+    for (std::size_t k = 0; k < views.size(); ++k) {
+      REQUIRE(b.match(views[k].left.view(), views[k].right.view()).has_value());
+      REQUIRE(b.extract().has_value());
+      const auto report = b.add(45.0 * static_cast<double>(k));
+      REQUIRE(report.has_value());
+      left_out += report->uncertain_edges;
+    }
+    REQUIRE(b.finish().has_value());
+    for (const auto& e : b.data_set_edges()) {
+      const double span_ft = std::hypot(e.uncertainty.max.x_mm - e.uncertainty.min.x_mm,
+                                        e.uncertainty.max.y_mm - e.uncertainty.min.y_mm) /
+                             304.8;
+      if (limit_ft > 0.0) CHECK(span_ft <= limit_ft);
+    }
+    return b.data_set_edges().size();
+  };
+  std::uint32_t none = 0, some = 0, all = 0;
+  const std::size_t kept_all = edges_with(0.0, none);  // 0: the thesis, every edge kept
+  CHECK(none == 0);
+  REQUIRE(kept_all > 0);
+  // Half a foot: the nearer edges stay, the farther ones go.
+  const std::size_t kept_some = edges_with(0.5, some);
+  CHECK(kept_some + some == kept_all);
+  CHECK(some > 0);
+  CHECK(kept_some > 0);
+  const std::size_t kept_none = edges_with(1e-6, all);
+  CHECK(kept_none == 0);
+  CHECK(all == kept_all);
 }

@@ -111,6 +111,14 @@ RecognitionParams converged() {
   return p;
 }
 
+// The thesis' stopping rules (delta_1 = 1 ft^2, delta_2 = 0.1 ft^2), the defaults.
+RecognitionParams thesis_stopping() {
+  RecognitionParams p;
+  p.variance_small_squares2 = 1.0;
+  p.variance_change_squares2 = 0.1;
+  return p;
+}
+
 double position_error_ft(const ModelMatch& m, const Transform2& model_pose,
                          const Transform2& data_pose) {
   const Transform2 truth =
@@ -221,7 +229,7 @@ TEST_CASE("synthetic rooms: recognition rate over 20 poses and false positives")
     const auto other_model = marvel::test::as_model(marvel::test::take_data(other, ms), 0.5);
     const auto data = data_in(room, data_pose, 7 + i);
     for (const bool thesis : {true, false}) {
-      REQUIRE(recogniser.set_data(data, thesis ? RecognitionParams{} : converged()).has_value());
+      REQUIRE(recogniser.set_data(data, thesis ? thesis_stopping() : converged()).has_value());
       const auto match = recogniser.match(model);
       const auto wrong = recogniser.match(other_model);
       REQUIRE(match.has_value());

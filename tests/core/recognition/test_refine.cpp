@@ -152,7 +152,7 @@ TEST_CASE("least squares: noise and outliers leave the transform within toleranc
   }
   for (std::uint32_t i = 0; i < data_points.size(); ++i) data_points[i].source = i;
   const PointIndex data = index_of(data_points);
-  const RecognitionParams p;  // thesis stopping rules
+  const RecognitionParams p;  // default stopping rules
   const Transform2 initial{truth.x_ft - 0.8, truth.y_ft + 0.5, truth.theta_rad - deg(5.0)};
   const Refinement r = refine_alignment(model, total_weight(model), data, initial, p);
   CHECK_FALSE(r.rejected_early);
@@ -165,7 +165,9 @@ TEST_CASE("stopping: S^2 below delta_1 stops each radius after one update") {
   const auto model = scattered(40, 3);
   const Transform2 truth{1.0, 2.0, deg(10.0)};
   const PointIndex data = index_of(transformed(model, truth));
-  const RecognitionParams p;  // delta_1 = 1 ft^2
+  RecognitionParams p;
+  p.variance_small_squares2 = 1.0;  // the thesis' delta_1 = 1 ft^2 (the default)
+  p.variance_change_squares2 = 0.1;
   const Refinement r = refine_alignment(model, total_weight(model), data, {1.3, 1.8, deg(12.0)}, p);
   REQUIRE(r.pass_count == 3);
   for (std::uint32_t k = 0; k < 3; ++k) {
@@ -212,7 +214,8 @@ TEST_CASE("stopping: when S^2 rises the update is undone and the radius ends") {
   // and M2 exactly, which brings M3 within 2.9 ft of D3: S^2 jumps from 0.04 to 4.2.
   const auto model = plane_points({{0.0, 0.0}, {10.0, 0.0}, {20.0, 0.0}});
   const auto data = index_of(plane_points({{0.0, 0.0}, {10.0, 0.0}, {20.0, 2.9}}));
-  const RecognitionParams p;
+  RecognitionParams p;
+  p.variance_small_squares2 = 1.0;  // the thesis' delta_1: at r = 2 it stops after one update
   const Transform2 initial{0.0, 0.0, -0.02};
   const Refinement r = refine_alignment(model, 3.0, data, initial, p);
   REQUIRE(r.pass_count == 3);

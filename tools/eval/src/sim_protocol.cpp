@@ -151,7 +151,7 @@ std::expected<std::vector<SimVisit>, std::string> load_visits(const SimProtocolO
 /// The visits' data sets on one grid (re-gridding the kept vertical edges, 4.3).
 std::expected<std::vector<std::vector<DataPoint>>, std::string> grid_data_sets(
     const std::vector<SimVisit>& visits, const core::StereoRig& rig, double grid_size_ft,
-    Arena& arena) {
+    core::pipeline::PointPosition position, Arena& arena) {
   auto params = core::pipeline::data_set_params_for(rig, grid_size_ft);
   if (!params) {
     return std::unexpected(
@@ -160,16 +160,17 @@ std::expected<std::vector<std::vector<DataPoint>>, std::string> grid_data_sets(
   std::vector<std::vector<DataPoint>> out;
   for (const auto& v : visits) {
     auto& set = arena.features.data_set;
-    auto ok =
-        core::features::build_floor_data_set(v.edges, params->grid, arena.features.grid_cells, set);
+    auto ok = core::pipeline::build_data_set(v.edges, params->grid, position,
+                                             arena.features.grid_cells, set);
     if (!ok) return std::unexpected(core_error(v.directory.string() + ": floor grid", ok.error()));
     out.emplace_back(set.items().begin(), set.items().end());
   }
   return out;
 }
 
-core::recognition::RecognitionParams recognition_params(double grid_size_ft) {
-  core::recognition::RecognitionParams p;
+core::recognition::RecognitionParams recognition_params(
+    const core::recognition::RecognitionParams& base, double grid_size_ft) {
+  core::recognition::RecognitionParams p = base;
   p.grid_size_ft = grid_size_ft;
   return p;
 }
@@ -196,7 +197,8 @@ std::vector<std::pair<std::string, std::vector<std::size_t>>> rooms_of(
 std::expected<RoomModels, std::string> build_room_models(
     const std::string& room, const std::vector<std::size_t>& room_visits,
     const std::vector<SimVisit>& visits, const std::vector<std::vector<DataPoint>>& data,
-    double grid_size_ft, const core::model::UpdateParams& update, Arena& arena) {
+    double grid_size_ft, const core::model::UpdateParams& update,
+    const core::recognition::RecognitionParams& recognition, Arena& arena) {
   RoomModels rm;
   rm.room = room;
   rm.visits = room_visits;
@@ -208,7 +210,7 @@ std::expected<RoomModels, std::string> build_room_models(
   rm.models.emplace_back(out.items().begin(), out.items().end());
   rm.update_poses.push_back({});
   core::recognition::Recogniser rec(arena.recognition.scratch());
-  const auto rparams = recognition_params(grid_size_ft);
+  const auto rparams = recognition_params(recognition, grid_size_ft);
   std::vector<DataPoint> moved;
   for (std::size_t k = 1; k < room_visits.size(); ++k) {
     const std::size_t vk = room_visits[k];
@@ -249,11 +251,12 @@ std::expected<RoomModels, std::string> build_room_models(
 /// Every model of the rooms against every data set not used to build it (8.1). A room with N
 /// visits has its Models 1..N-1 tested (the last data set stays out, as in the thesis), or its
 /// one model when N = 1.
-std::expected<std::vector<Trial>, std::string> run_trials(const std::vector<SimVisit>& visits,
-                                                          const SimGridRun& run, Arena& arena) {
+std::expected<std::vector<Trial>, std::string> run_trials(
+    const std::vector<SimVisit>& visits, const SimGridRun& run,
+    const core::recognition::RecognitionParams& recognition, Arena& arena) {
   std::vector<Trial> trials;
   core::recognition::Recogniser rec(arena.recognition.scratch());
-  const auto rparams = recognition_params(run.grid_size_ft);
+  const auto rparams = recognition_params(recognition, run.grid_size_ft);
   core::recognition::SetFeatures features;
   for (std::size_t r = 0; r < run.rooms.size(); ++r) {
     const auto& rm = run.rooms[r];
@@ -307,20 +310,21 @@ std::expected<std::vector<Trial>, std::string> run_trials(const std::vector<SimV
 
 std::expected<SimGridRun, std::string> run_grid(const std::vector<SimVisit>& visits,
                                                 const core::StereoRig& rig, double grid_size_ft,
-                                                Arena& arena) {
+                                                const SimProtocolOptions& options, Arena& arena) {
+  const core::recognition::RecognitionParams& recognition = options.recognition;
   const auto t0 = std::chrono::steady_clock::now();
   SimGridRun run;
   run.grid_size_ft = grid_size_ft;
-  auto data = grid_data_sets(visits, rig, grid_size_ft, arena);
+  auto data = grid_data_sets(visits, rig, grid_size_ft, options.point_position, arena);
   if (!data) return std::unexpected(data.error());
   run.data = std::move(*data);
   for (const auto& [room, room_visits] : rooms_of(visits)) {
     auto rm = build_room_models(room, room_visits, visits, run.data, grid_size_ft,
-                                core::model::UpdateParams{}, arena);
+                                core::model::UpdateParams{}, recognition, arena);
     if (!rm) return std::unexpected(rm.error());
     run.rooms.push_back(std::move(*rm));
   }
-  auto trials = run_trials(visits, run, arena);
+  auto trials = run_trials(visits, run, recognition, arena);
   if (!trials) return std::unexpected(trials.error());
   run.trials = std::move(*trials);
   run.seconds = seconds_since(t0);
@@ -418,6 +422,13 @@ CrateStudy crate_study(const SimProtocolOptions& options, const std::vector<SimV
 }
 
 }  // namespace
+
+core::recognition::RecognitionParams sim_recognition_params() noexcept {
+  core::recognition::RecognitionParams p;
+  p.variance_small_squares2 = 0.0;
+  p.variance_change_squares2 = 0.001;
+  return p;
+}
 
 bool accepted(const Trial& trial, double min_model_fraction, double min_data_fraction) noexcept {
   if (!trial.has_transform) return false;
@@ -571,7 +582,7 @@ std::expected<SimProtocolResult, std::string> run_sim_protocol(const SimProtocol
 
   for (const double g : options.grid_sizes_ft) {
     if (progress) progress("trials at grid " + std::to_string(g) + " ft");
-    auto run = run_grid(result.visits, rig, g, *arena);
+    auto run = run_grid(result.visits, rig, g, options, *arena);
     if (!run) return std::unexpected(run.error());
     result.grids.push_back(std::move(*run));
   }
@@ -598,7 +609,7 @@ std::expected<SimProtocolResult, std::string> run_sim_protocol(const SimProtocol
           v.params.hysteresis = h;
           v.params.weight_function = fn;
           auto rm = build_room_models(room914->first, room914->second, result.visits, main.data,
-                                      main.grid_size_ft, v.params, *arena);
+                                      main.grid_size_ft, v.params, options.recognition, *arena);
           if (!rm) return std::unexpected(rm.error());
           v.final_model = rm->models.back();
           v.truth_fallbacks = static_cast<int>(rm->truth_fallbacks.size());

@@ -18,11 +18,19 @@
 #include "marvel/core/features/vertical_edges.hpp"
 #include "marvel/core/model/model_point.hpp"
 #include "marvel/core/model/update.hpp"
+#include "marvel/core/pipeline/data_set_builder.hpp"
+#include "marvel/core/recognition/params.hpp"
 #include "marvel/core/recognition/transform2.hpp"
 
 namespace marvel::eval {
 
 using core::recognition::Transform2;
+
+/// The thesis' recognition parameters except the refinement's stopping rule: delta_1 off and
+/// delta_2 = 0.001 squared squares, i.e. each radius iterated until S^2 has converged (the
+/// thesis' delta_1 = 1 ft^2 stops after one update per radius on these data sets, see
+/// docs/eval-protocol.md).
+[[nodiscard]] core::recognition::RecognitionParams sim_recognition_params() noexcept;
 
 struct SimProtocolOptions {
   /// The tour written by `marvel-render tour`: <tour_dir>/<room>/visit-NN.
@@ -34,6 +42,11 @@ struct SimProtocolOptions {
   /// Fewer update-parameter sets in the 8.7 sweep (rise times 1, 4, 8 x hysteresis 1, 3, 5
   /// instead of 1..8 x 1..5), for quick runs.
   bool quick = false;
+  /// Recognition parameters of every trial and model update; grid_size_ft is replaced by each
+  /// run's grid size. Default: sim_recognition_params().
+  core::recognition::RecognitionParams recognition = sim_recognition_params();
+  /// Where each data point lies in its grid square (core/pipeline/data_set_builder.hpp).
+  core::pipeline::PointPosition point_position = core::pipeline::PointPosition::feature_mean;
 };
 
 /// Progress: a short description of the step being started.

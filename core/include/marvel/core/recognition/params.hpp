@@ -82,7 +82,11 @@ struct RecognitionParams {
   /// An initial alignment matching less than this fraction of the model weight at the largest
   /// radius is dropped before refinement.
   double early_reject_model_fraction = 0.5;
-  /// delta_1: stop when S^2 falls below this (1 ft^2 at the 1 ft grid).
+  /// delta_1: stop when S^2 falls below this (1 ft^2 at the 1 ft grid). Chosen in the thesis
+  /// (8.8) for data and models at square centres; with points at their measured positions
+  /// (pipeline::PointPosition::feature_mean) S^2 is under 1 ft^2 after the first update at
+  /// every radius, so this stops each radius after one update, short of the least-squares
+  /// optimum. 0 turns the test off (the simulated protocol does, docs/eval-protocol.md).
   double variance_small_squares2 = 1.0;
   /// delta_2: stop when S^2 decreases by less than this (0.1 ft^2 at the 1 ft grid).
   double variance_change_squares2 = 0.1;
