@@ -152,7 +152,8 @@ TEST_CASE("the real logs read completely and their beams run from right to left"
   }
 }
 
-TEST_CASE("MARVEL frames: x to the right, y forward; true transforms compose", "[eval][laser]") {
+TEST_CASE("MARVEL frames: x to the right, y forward, and true transforms compose",
+          "[eval][laser]") {
   const eval::WorldPose frame{2.0, 1.0, std::numbers::pi / 2};  // facing +y of the world
   // A point 1 m ahead of the robot and 1 m to its left.
   const auto p = eval::world_to_marvel(frame, 1.0, 2.0);
