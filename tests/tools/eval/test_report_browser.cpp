@@ -133,4 +133,7 @@ TEST_CASE("marvel-eval's report renders in headless Chromium", "[.browser]") {
   CHECK(ink * 200 > pixels);   // text was drawn (fonts found): over 0.5 % of the pixels
   CHECK(ink * 2 < pixels);     // and the page is not a dark or black image
   CHECK(red + green > 100);    // the result column's colours (the report's CSS applied)
+  // The browser profiles are scratch (several MB each); the report and the screenshot stay.
+  fs::remove_all(out / "profile-dom");
+  fs::remove_all(out / "profile-shot");
 }
