@@ -574,6 +574,8 @@ std::expected<SimProtocolResult, std::string> run_sim_protocol(const SimProtocol
   if (options.grid_sizes_ft.empty()) return std::unexpected("no grid sizes to run");
   auto arena = std::make_unique<Arena>();
   SimProtocolResult result;
+  result.recognition = options.recognition;
+  result.point_position = options.point_position;
   core::StereoRig rig{};
   auto visits = load_visits(options, *arena, rig, progress);
   if (!visits) return std::unexpected(visits.error());

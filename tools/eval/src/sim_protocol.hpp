@@ -170,6 +170,9 @@ struct SimSummary {
 };
 
 struct SimProtocolResult {
+  /// The options' recognition parameters and point position the run used.
+  core::recognition::RecognitionParams recognition{};
+  core::pipeline::PointPosition point_position = core::pipeline::PointPosition::feature_mean;
   std::vector<SimVisit> visits;
   std::vector<SimGridRun> grids;  ///< In options.grid_sizes_ft order.
   std::vector<UpdateVariant> update_variants;

@@ -370,7 +370,16 @@ void add_sim_protocol_sections(HtmlReport& report, const SimProtocolResult& resu
   report.paragraph(
       "The rendered tour's " + std::to_string(result.visits.size()) +
       " visits are turned into data sets (stereo matching, vertical edges, floor grid, with "
-      "each view's reported angle as its heading). For Rooms 913, 914 and 915 Model 1 is the "
+      "each view's reported angle as its heading; one point per occupied square, " +
+      std::string(result.point_position == core::pipeline::PointPosition::feature_mean
+                      ? "at the mean position of the edges in it"
+                      : "at the square's centre") +
+      "; edges whose position is uncertain over more than " +
+      fixed(core::pipeline::DataSetParams{}.max_position_uncertainty_ft, 0) +
+      " ft left out). Refinement stops: delta_1 = " +
+      fixed(result.recognition.variance_small_squares2, 3) +
+      ", delta_2 = " + fixed(result.recognition.variance_change_squares2, 3) +
+      " squared squares (thesis: 1 and 0.1). For Rooms 913, 914 and 915 Model 1 is the "
       "first data set and Model k the update of Model k-1 with data set k, brought into the "
       "model frame by recognising it against Model k-1; when that recognition fails the true "
       "transform from the manifests' ground truth is used instead (counted below), so the "
