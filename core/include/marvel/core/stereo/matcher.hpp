@@ -188,6 +188,8 @@ struct StereoWorkspace {
       static_cast<std::size_t>((kWidth + kCoarseCellPx - 1) / kCoarseCellPx) *
       static_cast<std::size_t>((kHeight + kCoarseCellPx - 1) / kCoarseCellPx);
   static_assert(kScales >= 1 && kScales <= kMaxEdgeScales, "profile edge_scales out of range");
+  static_assert(P.max_edge_points <= (1u << 24),
+                "the uniqueness check keeps point indices in a float plane (exact below 2^24)");
 
   ImageBuffer<float, kWidth, kHeight> smooth_x;
   ImageBuffer<float, kWidth, kHeight> second_x;
