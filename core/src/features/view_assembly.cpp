@@ -1,8 +1,10 @@
 // 360-degree view assembly (thesis 2.3.5): view rotation and interval matching between views.
 #include "marvel/core/features/view_assembly.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 
 namespace marvel::core::features {
 namespace {
@@ -98,6 +100,181 @@ double chain_median(std::span<const IntervalCandidate> c, std::int32_t end, std:
   if (length % 2 == 1) return chain_order_statistic(c, end, length / 2, value);
   return 0.5 * (chain_order_statistic(c, end, length / 2 - 1, value) +
                 chain_order_statistic(c, end, length / 2, value));
+}
+
+bool profile_params_valid(const ProfileParams& p) noexcept {
+  const std::uint32_t signs = p.separate_signs ? 2u : 1u;
+  return finite(p.bin_deg) && p.bin_deg > 0.0 && finite(p.spread_deg) &&
+         p.spread_deg >= p.bin_deg && p.spread_deg <= 64.0 * p.bin_deg && p.elevation_bands >= 1 &&
+         p.elevation_bands <= ViewProfile::kMaxChannels / signs && finite(p.min_overlap_points) &&
+         p.min_overlap_points >= 0.0 && finite(p.min_correlation) && p.min_correlation <= 1.0 &&
+         finite(p.max_runner_up_ratio) && p.max_runner_up_ratio >= 0.0 &&
+         finite(p.peak_separation_deg) && p.peak_separation_deg >= 0.0;
+}
+
+// Azimuth bins and elevation bands of the profile of a rig's left image.
+struct ProfileLayout {
+  std::uint32_t bins = 0;  // ViewProfile::kMaxBins + 1 when the rig needs more
+  std::uint32_t channels = 0;
+  double first_bearing_deg = 0.0;
+  double bottom_elevation_deg = 0.0;
+  double band_deg = 0.0;
+};
+
+// Caller: rig and params valid.
+ProfileLayout profile_layout(const StereoRig& rig, const ProfileParams& params) noexcept {
+  ProfileLayout l;
+  const double width = static_cast<double>(rig.image.width);
+  const double height = static_cast<double>(rig.image.height);
+  const double cy = rig.left_centre.y_px;
+  const double f = rig.focal_length_mm;
+  l.first_bearing_deg = column_bearing_deg(rig, -0.5) - params.spread_deg;
+  const double last = column_bearing_deg(rig, width - 0.5) + params.spread_deg;
+  const double bins = std::ceil((last - l.first_bearing_deg) / params.bin_deg) + 1.0;
+  l.bins = bins <= static_cast<double>(ViewProfile::kMaxBins)
+               ? static_cast<std::uint32_t>(bins)
+               : static_cast<std::uint32_t>(ViewProfile::kMaxBins + 1);
+  l.channels = params.elevation_bands * (params.separate_signs ? 2u : 1u);
+  // Elevations of the image's top and bottom edges on the optical axis (the extremes).
+  const double top = std::atan2((cy + 0.5) * rig.pixel_height_mm, f) * (180.0 / kPi);
+  l.bottom_elevation_deg = std::atan2((cy - height + 0.5) * rig.pixel_height_mm, f) * (180.0 / kPi);
+  l.band_deg = (top - l.bottom_elevation_deg) / static_cast<double>(params.elevation_bands);
+  return l;
+}
+
+// The profile match's outcome: the rotation and its figures, and why it is refused (ok: none).
+struct ProfileMatch {
+  ViewRotation rotation;
+  bool ok = false;
+  Error why = Error::not_found;
+};
+
+// Normalised (zero-mean) correlation of the two profiles over their overlap when `current` is
+// shifted by `shift` bins (previous bin k against current bin k + shift); also the crossings of
+// each in the overlap. Caller: |shift| < bins.
+double profile_correlation(const ViewProfile& previous, const ViewProfile& current,
+                           std::int32_t shift, double& previous_points,
+                           double& current_points) noexcept {
+  const std::int32_t bins = static_cast<std::int32_t>(previous.bins);
+  const std::int32_t k0 = shift < 0 ? -shift : 0;
+  const std::int32_t k1 = shift > 0 ? bins - shift : bins;
+  const double n = static_cast<double>(k1 - k0);
+  double cov = 0.0;
+  double var_p = 0.0;
+  double var_c = 0.0;
+  previous_points = 0.0;
+  current_points = 0.0;
+  for (std::size_t ch = 0; ch < previous.channels; ++ch) {
+    const float* p = previous.weight.data() + ch * ViewProfile::kMaxBins;
+    const float* c = current.weight.data() + ch * ViewProfile::kMaxBins;
+    double sp = 0.0;
+    double sc = 0.0;
+    double spp = 0.0;
+    double scc = 0.0;
+    double spc = 0.0;
+    for (std::int32_t k = k0; k < k1; ++k) {
+      const double a = static_cast<double>(p[k]);
+      const double b = static_cast<double>(c[k + shift]);
+      sp += a;
+      sc += b;
+      spp += a * a;
+      scc += b * b;
+      spc += a * b;
+    }
+    cov += spc - sp * sc / n;
+    var_p += spp - sp * sp / n;
+    var_c += scc - sc * sc / n;
+    previous_points += sp;
+    current_points += sc;
+  }
+  if (!(var_p > 0.0) || !(var_c > 0.0)) return 0.0;
+  return cov / std::sqrt(var_p * var_c);
+}
+
+bool profile_valid(const ViewProfile& p) noexcept {
+  return p.bins > 0 && p.bins <= ViewProfile::kMaxBins && p.channels > 0 &&
+         p.channels <= ViewProfile::kMaxChannels && finite(p.bin_deg) && p.bin_deg > 0.0 &&
+         finite(p.first_bearing_deg);
+}
+
+// Checks the inputs (invalid_argument: parameters, odometry, profiles of different layouts),
+// then matches.
+ProfileMatch profile_match(const ViewProfile& previous, const ViewProfile& current,
+                           double odometry_deg, const IntervalMatchParams& params) noexcept {
+  ProfileMatch m;
+  m.rotation.source = RotationSource::profiles;
+  if (!params_valid(params) || !profile_params_valid(params.profile) || !finite(odometry_deg) ||
+      !profile_valid(previous) || !profile_valid(current) || previous.bins != current.bins ||
+      previous.channels != current.channels ||
+      previous.first_bearing_deg != current.first_bearing_deg ||
+      previous.bin_deg != current.bin_deg) {
+    m.why = Error::invalid_argument;
+    return m;
+  }
+  const ProfileParams& pp = params.profile;
+  const double bin = previous.bin_deg;
+  const std::int32_t bins = static_cast<std::int32_t>(previous.bins);
+  std::int32_t lo =
+      static_cast<std::int32_t>(std::ceil((odometry_deg - params.odometry_tolerance_deg) / bin));
+  std::int32_t hi =
+      static_cast<std::int32_t>(std::floor((odometry_deg + params.odometry_tolerance_deg) / bin));
+  if (lo < 1 - bins) lo = 1 - bins;
+  if (hi > bins - 1) hi = bins - 1;
+  if (hi - lo < 2) return m;  // no interior shift: the views do not overlap
+  std::array<double, 2 * ViewProfile::kMaxBins> scores{};
+  std::size_t best = 0;
+  for (std::int32_t s = lo; s <= hi; ++s) {
+    double pp_points = 0.0;
+    double pc_points = 0.0;
+    const std::size_t i = static_cast<std::size_t>(s - lo);
+    scores[i] = profile_correlation(previous, current, s, pp_points, pc_points);
+    if (scores[i] > scores[best]) best = i;
+  }
+  const std::size_t count = static_cast<std::size_t>(hi - lo + 1);
+  // The best shift's figures, and the best local maximum at least peak_separation_deg away
+  // (window ends count when they rise towards the end).
+  double previous_points = 0.0;
+  double current_points = 0.0;
+  const double peak = profile_correlation(previous, current, lo + static_cast<std::int32_t>(best),
+                                          previous_points, current_points);
+  const double separation_bins = pp.peak_separation_deg / bin;
+  double runner_up = 0.0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const double d = i > best ? static_cast<double>(i - best) : static_cast<double>(best - i);
+    if (d < separation_bins) continue;
+    const bool left_ok = i == 0 || scores[i] >= scores[i - 1];
+    const bool right_ok = i + 1 == count || scores[i] >= scores[i + 1];
+    if (left_ok && right_ok && scores[i] > runner_up) runner_up = scores[i];
+  }
+  m.rotation.profile_correlation = peak;
+  m.rotation.profile_runner_up = runner_up;
+  m.rotation.overlap_points = previous_points < current_points ? previous_points : current_points;
+  m.rotation.candidates = static_cast<std::uint32_t>(count);
+  if (best == 0 || best + 1 == count) return m;  // the peak is outside the window
+  if (!(m.rotation.overlap_points >= pp.min_overlap_points) || !(peak >= pp.min_correlation) ||
+      !(peak > 0.0) || !(runner_up < pp.max_runner_up_ratio * peak)) {
+    return m;
+  }
+  // Parabola through the peak and its neighbours.
+  const double l = scores[best - 1];
+  const double c = scores[best];
+  const double r = scores[best + 1];
+  const double curvature = l - 2.0 * c + r;
+  const double delta = curvature < 0.0 ? 0.5 * (l - r) / curvature : 0.0;
+  m.rotation.rotation_deg =
+      (static_cast<double>(lo + static_cast<std::int32_t>(best)) + delta) * bin;
+  m.rotation.confidence = peak < 1.0 ? peak : 1.0;
+  m.ok = true;
+  return m;
+}
+
+ViewRotation odometry_rotation(double odometry_rotation_deg, Error why) noexcept {
+  ViewRotation fallback;
+  fallback.rotation_deg = finite(odometry_rotation_deg) ? odometry_rotation_deg : 0.0;
+  fallback.measured = false;
+  fallback.source = RotationSource::odometry;
+  fallback.why = why;
+  return fallback;
 }
 
 }  // namespace
@@ -262,18 +439,137 @@ Result<ViewRotation> measure_view_rotation(std::span<const ImageEdge> previous,
   return r;
 }
 
+Result<std::uint32_t> add_to_view_profile(std::span<const EdgePoint> points, const StereoRig& rig,
+                                          const ProfileParams& params, ViewProfile& out) noexcept {
+  if (!rig_is_valid(rig) || !profile_params_valid(params)) {
+    return std::unexpected(Error::invalid_argument);
+  }
+  const ProfileLayout layout = profile_layout(rig, params);
+  if (layout.bins != out.bins || layout.channels != out.channels ||
+      layout.first_bearing_deg != out.first_bearing_deg || params.bin_deg != out.bin_deg) {
+    return std::unexpected(Error::invalid_argument);
+  }
+  const double width = static_cast<double>(rig.image.width);
+  const double height = static_cast<double>(rig.image.height);
+  const double cx = rig.left_centre.x_px;
+  const double cy = rig.left_centre.y_px;
+  const double f = rig.focal_length_mm;
+  const double bands = static_cast<double>(params.elevation_bands);
+  const double radius = params.spread_deg / params.bin_deg;
+  const double margin = params.border_margin_px;
+  std::uint32_t voted = 0;
+  for (const EdgePoint& e : points) {
+    const double x = static_cast<double>(e.x_px);
+    const double y = static_cast<double>(e.y_px);
+    if (!finite(x) || x < -0.5 || x > width - 0.5 || y < 0.0 || y >= height) {
+      ++out.points_invalid;
+      continue;
+    }
+    if (x < margin - 0.5 || x > width - 0.5 - margin || y < margin || y >= height - margin) {
+      ++out.points_border;
+      continue;
+    }
+    if (e.sign == EdgeSign::horizontal) {
+      ++out.points_horizontal;
+      continue;
+    }
+    const double xs = (x - cx) * rig.pixel_width_mm;
+    const double ys = (cy - y) * rig.pixel_height_mm;
+    const double azimuth = std::atan(xs / f) * (180.0 / kPi);
+    const double elevation = std::atan2(ys, std::sqrt(xs * xs + f * f)) * (180.0 / kPi);
+    // Shared linearly between the two nearest band centres (clamped at the outer ones).
+    double v = (elevation - layout.bottom_elevation_deg) / layout.band_deg - 0.5;
+    if (v < 0.0) v = 0.0;
+    if (v > bands - 1.0) v = bands - 1.0;
+    const double band_floor = std::floor(v);
+    const std::size_t b0 = static_cast<std::size_t>(band_floor);
+    const double frac = v - band_floor;
+    const std::size_t b1 = b0 + 1 < params.elevation_bands ? b0 + 1 : b0;
+    const std::size_t sign =
+        params.separate_signs && e.sign == EdgeSign::negative ? params.elevation_bands : 0;
+    float* row0 = out.weight.data() + (sign + b0) * ViewProfile::kMaxBins;
+    float* row1 = out.weight.data() + (sign + b1) * ViewProfile::kMaxBins;
+    // A tent of `radius` bins about the azimuth, normalised to a total of one; the bins cover
+    // the image's azimuths and the tent's reach beyond them.
+    const double u = (azimuth - layout.first_bearing_deg) / params.bin_deg;
+    const std::int32_t k0 = static_cast<std::int32_t>(std::ceil(u - radius));
+    const std::int32_t k1 = static_cast<std::int32_t>(std::floor(u + radius));
+    double total = 0.0;
+    for (std::int32_t k = k0; k <= k1; ++k) total += 1.0 - std::abs(k - u) / radius;
+    if (!(total > 0.0) || k0 < 0 || k1 >= static_cast<std::int32_t>(out.bins)) {
+      ++out.points_invalid;
+      continue;
+    }
+    for (std::int32_t k = k0; k <= k1; ++k) {
+      const double w = (1.0 - std::abs(k - u) / radius) / total;
+      row0[k] += static_cast<float>(w * (1.0 - frac));
+      row1[k] += static_cast<float>(w * frac);
+    }
+    ++out.points;
+    ++voted;
+  }
+  return voted;
+}
+
+Result<std::uint32_t> build_view_profile(std::span<const EdgePoint> points, const StereoRig& rig,
+                                         const ProfileParams& params, ViewProfile& out) noexcept {
+  if (!rig_is_valid(rig) || !profile_params_valid(params)) {
+    return std::unexpected(Error::invalid_argument);
+  }
+  const ProfileLayout layout = profile_layout(rig, params);
+  if (!(layout.bins <= ViewProfile::kMaxBins) || !(layout.channels <= ViewProfile::kMaxChannels)) {
+    return std::unexpected(Error::invalid_argument);
+  }
+  out.bins = layout.bins;
+  out.channels = layout.channels;
+  out.first_bearing_deg = layout.first_bearing_deg;
+  out.bin_deg = params.bin_deg;
+  out.points = 0;
+  out.points_horizontal = 0;
+  out.points_invalid = 0;
+  out.points_border = 0;
+  out.weight.fill(0.0f);
+  return add_to_view_profile(points, rig, params, out);
+}
+
+Result<ViewRotation> measure_view_rotation_from_profiles(
+    const ViewProfile& previous, const ViewProfile& current, double odometry_rotation_deg,
+    const IntervalMatchParams& params) noexcept {
+  const ProfileMatch m = profile_match(previous, current, odometry_rotation_deg, params);
+  if (!m.ok) return std::unexpected(m.why);
+  return m.rotation;
+}
+
+ViewRotation measure_view_rotation_or_odometry(std::span<const ImageEdge> previous,
+                                               std::span<const ImageEdge> current,
+                                               const ViewProfile* previous_profile,
+                                               const ViewProfile* current_profile,
+                                               const StereoRig& rig, double odometry_rotation_deg,
+                                               const IntervalMatchParams& params,
+                                               IntervalMatchScratch scratch) noexcept {
+  const auto r =
+      measure_view_rotation(previous, current, rig, odometry_rotation_deg, params, scratch);
+  if (r) return *r;
+  if (r.error() != Error::not_found || previous_profile == nullptr || current_profile == nullptr) {
+    return odometry_rotation(odometry_rotation_deg, r.error());
+  }
+  const ProfileMatch m =
+      profile_match(*previous_profile, *current_profile, odometry_rotation_deg, params);
+  if (m.ok) return m.rotation;
+  ViewRotation fallback = odometry_rotation(odometry_rotation_deg, m.why);
+  fallback.profile_correlation = m.rotation.profile_correlation;
+  fallback.profile_runner_up = m.rotation.profile_runner_up;
+  fallback.overlap_points = m.rotation.overlap_points;
+  return fallback;
+}
+
 ViewRotation measure_view_rotation_or_odometry(std::span<const ImageEdge> previous,
                                                std::span<const ImageEdge> current,
                                                const StereoRig& rig, double odometry_rotation_deg,
                                                const IntervalMatchParams& params,
                                                IntervalMatchScratch scratch) noexcept {
-  auto r = measure_view_rotation(previous, current, rig, odometry_rotation_deg, params, scratch);
-  if (r) return *r;
-  ViewRotation fallback;
-  fallback.rotation_deg = finite(odometry_rotation_deg) ? odometry_rotation_deg : 0.0;
-  fallback.measured = false;
-  fallback.why = r.error();
-  return fallback;
+  return measure_view_rotation_or_odometry(previous, current, nullptr, nullptr, rig,
+                                           odometry_rotation_deg, params, scratch);
 }
 
 }  // namespace marvel::core::features

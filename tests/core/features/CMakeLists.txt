@@ -8,3 +8,8 @@ marvel_test(test_features
     test_view_assembly.cpp
   DEPS marvel_core marvel_alloc_guard
   LABELS unit)
+# Rendered robot-turning sequences (the simulator's scenes and renderer).
+marvel_test(test_turn_rotation
+  SOURCES test_turn_rotation.cpp
+  DEPS marvel_world marvel_core
+  LABELS integration)

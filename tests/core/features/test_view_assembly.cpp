@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "alloc_guard_catch.hpp"
@@ -473,4 +474,255 @@ TEST_CASE("interval matching uses edge lengths and disparities to reject wrong p
   REQUIRE(r.has_value());
   CHECK(r->rotation_deg == Approx(20.0).margin(1e-6));
   CHECK(r->matched_edges == 3);
+}
+
+namespace {
+
+// A room of vertical segments (floor position, first view's frame; heights) and scattered
+// texture points, as zero crossings of a left image seen with heading `heading_deg`: each
+// segment gives one crossing per row it covers, each texture point one crossing.
+struct Segment3 {
+  double x_mm, y_mm, z0_mm, z1_mm;
+  EdgeSign sign;
+};
+
+std::vector<EdgePoint> crossings_of(const StereoRig& rig, const std::vector<Segment3>& room,
+                                    const std::vector<Eigen::Vector3d>& texture,
+                                    double heading_deg) {
+  std::vector<EdgePoint> out;
+  const double fx = rig.focal_length_mm / rig.pixel_width_mm;
+  const double fy = rig.focal_length_mm / rig.pixel_height_mm;
+  const auto image = [&](const RobotPoint& world, double& col, double& row) {
+    const RobotPoint p = rotate_about_z(world, -heading_deg);
+    if (p.y_mm < 300.0) return false;
+    col = rig.left_centre.x_px + fx * p.x_mm / p.y_mm;
+    row = rig.left_centre.y_px - fy * (p.z_mm - rig.camera_height_mm) / p.y_mm;
+    return col >= 0.0 && col <= rig.image.width - 1.0 && row >= 0.0 &&
+           row <= rig.image.height - 1.0;
+  };
+  for (const Segment3& s : room) {
+    for (double z = s.z0_mm; z <= s.z1_mm; z += 20.0) {
+      double col = 0.0;
+      double row = 0.0;
+      if (!image({s.x_mm, s.y_mm, z}, col, row)) continue;
+      out.push_back(
+          EdgePoint{static_cast<float>(col), static_cast<std::int16_t>(std::lround(row)), s.sign});
+    }
+  }
+  for (const Eigen::Vector3d& t : texture) {
+    double col = 0.0;
+    double row = 0.0;
+    if (!image({t.x(), t.y(), t.z()}, col, row)) continue;
+    out.push_back(EdgePoint{static_cast<float>(col), static_cast<std::int16_t>(std::lround(row)),
+                            t.x() > 0.0 ? EdgeSign::positive : EdgeSign::negative});
+  }
+  return out;
+}
+
+// `n` segments at random azimuths 6 to 20 ft away with random heights, and `texture` points.
+void random_segments(std::uint32_t seed, int n, int texture, std::vector<Segment3>& room,
+                     std::vector<Eigen::Vector3d>& points) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> az(-180.0, 180.0);
+  std::uniform_real_distribution<double> range(mm(6.0), mm(20.0));
+  std::uniform_real_distribution<double> height(0.0, mm(8.0));
+  for (int i = 0; i < n; ++i) {
+    const double a = az(rng) * kDeg;
+    const double r = range(rng);
+    double z0 = height(rng);
+    double z1 = height(rng);
+    if (z1 < z0) std::swap(z0, z1);
+    room.push_back({-r * std::sin(a), r * std::cos(a), z0, z1 + mm(1.0),
+                    (rng() & 1u) != 0 ? EdgeSign::positive : EdgeSign::negative});
+  }
+  for (int i = 0; i < texture; ++i) {
+    const double a = az(rng) * kDeg;
+    const double r = range(rng);
+    points.emplace_back(-r * std::sin(a), r * std::cos(a), height(rng));
+  }
+}
+
+ViewProfile& profile_storage(int which) {
+  static std::array<ViewProfile, 3> profiles{};
+  return profiles[static_cast<std::size_t>(which)];
+}
+
+}  // namespace
+
+TEST_CASE("profile matching recovers a rotation from the zero crossings of any structure") {
+  const StereoRig rig = thesis_rig();
+  std::vector<Segment3> room;
+  std::vector<Eigen::Vector3d> texture;
+  random_segments(7u, 80, 3000, room, texture);
+  ViewProfile& prev = profile_storage(0);
+  ViewProfile& cur = profile_storage(1);
+  for (const double truth : {20.0, 18.37, 21.9}) {
+    CAPTURE(truth);
+    const auto a = crossings_of(rig, room, texture, 40.0);
+    const auto b = crossings_of(rig, room, texture, 40.0 + truth);
+    REQUIRE(build_view_profile(a, rig, {}, prev).value() > 500u);
+    REQUIRE(build_view_profile(b, rig, {}, cur).value() > 500u);
+    const auto r = measure_view_rotation_from_profiles(prev, cur, 20.0, {});
+    REQUIRE(r.has_value());
+    CHECK(r->source == RotationSource::profiles);
+    CHECK(r->measured);
+    CHECK(r->rotation_deg == Approx(truth).margin(0.05));
+    CHECK(r->profile_correlation > 0.8);
+    CHECK(r->profile_runner_up < 0.5 * r->profile_correlation);
+    CHECK(r->overlap_points > 100.0);
+  }
+  // Texture alone (no vertical edge at all) is enough.
+  room.clear();
+  const auto a = crossings_of(rig, room, texture, 0.0);
+  const auto b = crossings_of(rig, room, texture, 19.2);
+  REQUIRE(build_view_profile(a, rig, {}, prev).has_value());
+  REQUIRE(build_view_profile(b, rig, {}, cur).has_value());
+  const auto r = measure_view_rotation_from_profiles(prev, cur, 20.5, {});
+  REQUIRE(r.has_value());
+  CHECK(r->rotation_deg == Approx(19.2).margin(0.05));
+}
+
+TEST_CASE("profile matching reports not_found for an empty overlap or repeated structure") {
+  const StereoRig rig = thesis_rig();
+  ViewProfile& prev = profile_storage(0);
+  ViewProfile& cur = profile_storage(1);
+  // Nothing at all.
+  REQUIRE(build_view_profile({}, rig, {}, prev).value() == 0u);
+  REQUIRE(build_view_profile({}, rig, {}, cur).value() == 0u);
+  CHECK(measure_view_rotation_from_profiles(prev, cur, 20.0, {}).error() == Error::not_found);
+  // Structure only where the views do not overlap (previous: far right, current: far left).
+  std::vector<Segment3> room;
+  std::vector<Eigen::Vector3d> texture;
+  random_segments(11u, 400, 0, room, texture);
+  std::vector<EdgePoint> a = crossings_of(rig, room, texture, 0.0);
+  std::vector<EdgePoint> b = crossings_of(rig, room, texture, 20.0);
+  std::erase_if(a, [&](const EdgePoint& e) { return column_bearing_deg(rig, e.x_px) < 0.0; });
+  std::erase_if(b, [&](const EdgePoint& e) { return column_bearing_deg(rig, e.x_px) > 0.0; });
+  REQUIRE(build_view_profile(a, rig, {}, prev).value() > 100u);
+  REQUIRE(build_view_profile(b, rig, {}, cur).value() > 100u);
+  const auto none = measure_view_rotation_from_profiles(prev, cur, 20.0, {});
+  REQUIRE_FALSE(none.has_value());
+  CHECK(none.error() == Error::not_found);
+  // A fence: identical posts every 1.5 deg of azimuth, 10 ft away, so every shift by a
+  // multiple of 1.5 deg fits as well as the true one.
+  room.clear();
+  for (double az = -180.0; az < 180.0; az += 1.5) {
+    room.push_back({-mm(10.0) * std::sin(az * kDeg), mm(10.0) * std::cos(az * kDeg), 0.0, mm(6.0),
+                    EdgeSign::positive});
+  }
+  REQUIRE(build_view_profile(crossings_of(rig, room, texture, 0.0), rig, {}, prev).has_value());
+  REQUIRE(build_view_profile(crossings_of(rig, room, texture, 20.3), rig, {}, cur).has_value());
+  IntervalMatchParams p;
+  const auto fence = measure_view_rotation_from_profiles(prev, cur, 20.0, p);
+  REQUIRE_FALSE(fence.has_value());
+  CHECK(fence.error() == Error::not_found);
+  // Without the ambiguity test it would pick one of the posts.
+  p.profile.max_runner_up_ratio = 10.0;
+  CHECK(measure_view_rotation_from_profiles(prev, cur, 20.0, p).has_value());
+}
+
+TEST_CASE("profiles: border and horizontal crossings do not vote; bad input is an error") {
+  const StereoRig rig = thesis_rig();
+  ViewProfile& prev = profile_storage(0);
+  ViewProfile& cur = profile_storage(1);
+  const std::vector<EdgePoint> points{
+      {100.25f, 50, EdgeSign::positive},  {1.0f, 50, EdgeSign::positive},
+      {286.5f, 60, EdgeSign::negative},   {150.0f, 1, EdgeSign::negative},
+      {120.0f, 70, EdgeSign::horizontal}, {std::numeric_limits<float>::quiet_NaN(), 3},
+      {400.0f, 20, EdgeSign::positive},   {130.0f, 80, EdgeSign::negative}};
+  const auto n = build_view_profile(points, rig, {}, prev);
+  REQUIRE(n.has_value());
+  CHECK(*n == 2u);
+  CHECK(prev.points == 2u);
+  CHECK(prev.points_border == 3u);
+  CHECK(prev.points_horizontal == 1u);
+  CHECK(prev.points_invalid == 2u);
+  // The votes sum to one per crossing.
+  double total = 0.0;
+  for (float w : prev.weight) total += static_cast<double>(w);
+  CHECK(total == Approx(2.0).epsilon(1e-5));
+  // Adding a second scale accumulates; a profile of another layout is refused unchanged.
+  REQUIRE(add_to_view_profile(points, rig, {}, prev).value() == 2u);
+  CHECK(prev.points == 4u);
+  ProfileParams eight;
+  eight.elevation_bands = 8;
+  CHECK(add_to_view_profile(points, rig, eight, prev).error() == Error::invalid_argument);
+  CHECK(prev.points == 4u);
+  // Parameters, rig, layouts and odometry.
+  ProfileParams bad;
+  bad.bin_deg = 0.0;
+  CHECK(build_view_profile(points, rig, bad, cur).error() == Error::invalid_argument);
+  bad = {};
+  bad.elevation_bands = 0;
+  CHECK(build_view_profile(points, rig, bad, cur).error() == Error::invalid_argument);
+  bad = {};
+  bad.spread_deg = 0.01;  // narrower than a bin
+  CHECK(build_view_profile(points, rig, bad, cur).error() == Error::invalid_argument);
+  StereoRig wide = rig;
+  wide.focal_length_mm = 1.0;  // about 140 deg: more bins than a profile holds
+  CHECK(build_view_profile(points, wide, {}, cur).error() == Error::invalid_argument);
+  StereoRig broken = rig;
+  broken.focal_length_mm = 0.0;
+  CHECK(build_view_profile(points, broken, {}, cur).error() == Error::invalid_argument);
+  REQUIRE(build_view_profile(points, rig, eight, cur).has_value());
+  CHECK(measure_view_rotation_from_profiles(prev, cur, 20.0, {}).error() ==
+        Error::invalid_argument);
+  REQUIRE(build_view_profile(points, rig, {}, cur).has_value());
+  CHECK(measure_view_rotation_from_profiles(prev, cur, std::numeric_limits<double>::infinity(), {})
+            .error() == Error::invalid_argument);
+  ViewProfile& blank = profile_storage(2);
+  blank.bins = 0;
+  CHECK(measure_view_rotation_from_profiles(prev, blank, 20.0, {}).error() ==
+        Error::invalid_argument);
+}
+
+TEST_CASE("the turning rotation: edges first, then profiles, then the odometry, no allocation") {
+  const StereoRig rig = thesis_rig();
+  static MatchScratch scratch;
+  ViewProfile& prev = profile_storage(0);
+  ViewProfile& cur = profile_storage(1);
+  std::vector<Segment3> room;
+  std::vector<Eigen::Vector3d> texture;
+  random_segments(5u, 60, 2000, room, texture);
+  const auto a = crossings_of(rig, room, texture, 0.0);
+  const auto b = crossings_of(rig, room, texture, 20.6);
+  const std::vector<Feature> features{{2.0, EdgeSign::positive},
+                                      {6.0, EdgeSign::negative},
+                                      {10.0, EdgeSign::positive},
+                                      {15.0, EdgeSign::negative}};
+  const std::vector<ImageEdge> edges_prev = image_of(rig, features, 0.0);
+  const std::vector<ImageEdge> edges_cur = image_of(rig, features, 20.6);
+  REQUIRE(edges_prev.size() == 4);
+  REQUIRE(edges_cur.size() == 4);
+  ViewRotation from_edges;
+  ViewRotation from_profiles;
+  ViewRotation from_odometry;
+  ViewRotation refused;
+  bool built = false;
+  MARVEL_REQUIRE_NO_ALLOCATIONS({
+    built = build_view_profile(a, rig, {}, prev).has_value() &&
+            build_view_profile(b, rig, {}, cur).has_value();
+    from_edges = measure_view_rotation_or_odometry(edges_prev, edges_cur, &prev, &cur, rig, 20.0,
+                                                   {}, scratch.view());
+    from_profiles =
+        measure_view_rotation_or_odometry({}, {}, &prev, &cur, rig, 20.0, {}, scratch.view());
+    from_odometry =
+        measure_view_rotation_or_odometry({}, {}, nullptr, nullptr, rig, 20.0, {}, scratch.view());
+    refused = measure_view_rotation_or_odometry({}, {}, &prev, &prev, rig, 20.0, {},
+                                                scratch.view());  // same view: no 20 deg shift
+  });
+  REQUIRE(built);
+  CHECK(from_edges.source == RotationSource::edges);
+  CHECK(from_edges.rotation_deg == Approx(20.6).margin(1e-6));
+  CHECK(from_profiles.source == RotationSource::profiles);
+  CHECK(from_profiles.measured);
+  CHECK(from_profiles.rotation_deg == Approx(20.6).margin(0.05));
+  CHECK(from_odometry.source == RotationSource::odometry);
+  CHECK_FALSE(from_odometry.measured);
+  CHECK(from_odometry.rotation_deg == 20.0);
+  CHECK(refused.source == RotationSource::odometry);
+  CHECK_FALSE(refused.measured);
+  CHECK(refused.why == Error::not_found);
+  CHECK(refused.rotation_deg == 20.0);
+  CHECK(refused.overlap_points > 0.0);  // the refused match's figures are kept
 }

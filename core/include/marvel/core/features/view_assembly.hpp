@@ -1,6 +1,8 @@
 // 360-degree views (thesis 2.3.5): view rotation and interval matching between views.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 
@@ -30,6 +32,37 @@ namespace marvel::core::features {
                                                          double heading_deg, std::uint16_t view,
                                                          Bounded<VerticalEdge>& out) noexcept;
 
+/// Parameters of the zero-crossing profile of a left image and of the profile match, the
+/// measurement used when too few significant vertical edges agree (the thesis gives no values).
+/// Every non-horizontal zero crossing of the image votes at its azimuth (column bearing) and
+/// elevation: a rotation of the rig about the left focal point shifts every azimuth by the
+/// rotation and keeps every elevation, whatever the crossing belongs to.
+struct ProfileParams {
+  /// Azimuth bin width, degrees (0.1 deg is about half a pixel of the thesis rig).
+  double bin_deg = 0.1;
+  /// Each crossing's vote is a tent of this half-width in azimuth, degrees (>= bin_deg).
+  double spread_deg = 0.2;
+  /// Elevation bands over the image's vertical field of view (a crossing's vote is shared
+  /// linearly between the two nearest bands); 1 makes a plain column profile.
+  std::uint32_t elevation_bands = 16;
+  /// Keep positive and negative crossings in separate channels.
+  bool separate_signs = true;
+  /// Crossings within this many pixels of the image's border do not vote: the filters' border
+  /// handling makes crossings along the first and last columns that are no scene feature.
+  double border_margin_px = 3.0;
+  /// Fewer non-horizontal crossings than this in the overlap of either image (at the best
+  /// shift) is no measurement.
+  double min_overlap_points = 40.0;
+  /// The normalised correlation of the two profiles over the overlap at the best shift must
+  /// reach this.
+  double min_correlation = 0.55;
+  /// The best correlation at shifts at least peak_separation_deg from the best one (local maxima
+  /// only) must stay below this share of the best: a second shift nearly as good is ambiguity
+  /// (repeated structure), not a measurement.
+  double max_runner_up_ratio = 0.7;
+  double peak_separation_deg = 1.0;
+};
+
 /// Parameters of the view-rotation measurement (2.3.5; the thesis gives no values).
 struct IntervalMatchParams {
   /// The measured rotation lies within this of the odometry's rough rotation (wheel slip).
@@ -55,6 +88,16 @@ struct IntervalMatchParams {
   std::uint32_t min_matched_edges = 3;
   /// Match only edges of the same contrast sign.
   bool match_signs = true;
+  /// The zero-crossing profile match (measure_view_rotation_from_profiles), searched over the
+  /// same odometry_tolerance_deg.
+  ProfileParams profile;
+};
+
+/// Where a view rotation came from.
+enum class RotationSource : std::uint8_t {
+  edges,     ///< Interval matching of significant vertical edges.
+  profiles,  ///< Correlation of the zero-crossing profiles.
+  odometry,  ///< Not measured: the odometry's rotation.
 };
 
 /// The measured rotation between two successive views.
@@ -63,6 +106,7 @@ struct ViewRotation {
   /// False when the rotation is the odometry's (measure_view_rotation_or_odometry: too few
   /// edges agreed); `why` then says what failed.
   bool measured = true;
+  RotationSource source = RotationSource::edges;
   Error why = Error::not_found;
   std::uint32_t matched_edges = 0;  ///< Pairs on the chosen interval chain used for the estimate.
   std::uint32_t overlap_edges = 0;  ///< min(previous, current) edges with any candidate partner.
@@ -72,6 +116,30 @@ struct ViewRotation {
   std::uint32_t candidates_dropped = 0;  ///< Candidates beyond the workspace capacity.
   std::uint32_t edges_dropped = 0;       ///< Input edges beyond the workspace capacity (ignored).
   std::uint32_t edges_invalid = 0;       ///< Non-finite columns (ignored).
+  /// Profile match (source profiles, or tried and refused): the normalised correlation at the
+  /// best shift, the best one at least peak_separation_deg away (0: none), and the smaller of
+  /// the two images' crossings (vote weight) in the overlap at the best shift.
+  double profile_correlation = 0.0;
+  double profile_runner_up = 0.0;
+  double overlap_points = 0.0;
+};
+
+/// The zero-crossing profile of one left image (build_view_profile): per channel (elevation
+/// band x sign) the crossings' votes over azimuth bins. Fixed size (about 96 KB); the caller
+/// keeps the previous view's profile while the current one is built.
+struct ViewProfile {
+  static constexpr std::size_t kMaxBins = 768;
+  static constexpr std::size_t kMaxChannels = 32;
+  std::uint32_t bins = 0;               ///< Azimuth bins in use.
+  std::uint32_t channels = 0;           ///< Channels in use: bands x (2 or 1 signs).
+  double first_bearing_deg = 0.0;       ///< Azimuth of bin 0's centre.
+  double bin_deg = 0.0;                 ///< As built (ProfileParams::bin_deg).
+  std::uint32_t points = 0;             ///< Crossings that voted.
+  std::uint32_t points_horizontal = 0;  ///< Horizontal crossings (no vote: no column).
+  std::uint32_t points_invalid = 0;     ///< Non-finite or outside the image (no vote).
+  std::uint32_t points_border = 0;      ///< Within border_margin_px of the border (no vote).
+  /// weight[channel * kMaxBins + bin].
+  std::array<float, kMaxBins * kMaxChannels> weight{};
 };
 
 /// One candidate pairing of a previous-image edge with a current-image edge.
@@ -121,6 +189,40 @@ struct IntervalMatchScratch {
                                                          const IntervalMatchParams& params,
                                                          IntervalMatchScratch scratch) noexcept;
 
+/// Builds the zero-crossing profile of a left image from its zero crossings at one filter scale
+/// (stereo/edges.hpp, any order; add_to_view_profile adds the other scales): every
+/// non-horizontal crossing away from the border votes 1 at its azimuth (column_bearing_deg) and
+/// its elevation (atan of the row's height over the distance from the focal point to the
+/// column on the sensor), spread per `params`. `out` is overwritten. Returns the crossings that
+/// voted; the others are counted in `out`. Deterministic, O(points). Errors: invalid_argument
+/// for an unusable rig or parameters, or a field of view needing more than
+/// ViewProfile::kMaxBins bins or kMaxChannels channels.
+[[nodiscard]] Result<std::uint32_t> build_view_profile(std::span<const EdgePoint> points,
+                                                       const StereoRig& rig,
+                                                       const ProfileParams& params,
+                                                       ViewProfile& out) noexcept;
+
+/// Adds more crossings of the same left image (another filter scale) to a profile built by
+/// build_view_profile with the same rig and parameters. Errors: invalid_argument for an
+/// unusable rig or parameters, or a profile of another layout (then `out` is unchanged).
+[[nodiscard]] Result<std::uint32_t> add_to_view_profile(std::span<const EdgePoint> points,
+                                                        const StereoRig& rig,
+                                                        const ProfileParams& params,
+                                                        ViewProfile& out) noexcept;
+
+/// Measures the rotation between two views from their zero-crossing profiles (built with the
+/// same rig and parameters): the shift within odometry_tolerance_deg of the odometry's rotation
+/// that maximises the normalised (zero-mean) correlation of the two profiles over their overlap,
+/// refined by a parabola through its neighbours. The 1-D matching of the thesis' idea (features
+/// of the left images in the overlap) with every zero crossing instead of the significant edges
+/// only. Bounded: O(shifts x bins x channels). Errors: invalid_argument (parameters, non-finite
+/// odometry, profiles of different layouts), not_found when the overlap has fewer than
+/// min_overlap_points crossings, the correlation stays below min_correlation or a second shift
+/// is nearly as good (measure_view_rotation_or_odometry keeps the refused match's figures).
+[[nodiscard]] Result<ViewRotation> measure_view_rotation_from_profiles(
+    const ViewProfile& previous, const ViewProfile& current, double odometry_rotation_deg,
+    const IntervalMatchParams& params) noexcept;
+
 /// measure_view_rotation, or the odometry's rotation when it cannot measure one: then
 /// `measured` is false, `why` the reason (not_found: too few edges agree; invalid_argument: bad
 /// rig, parameters, scratch, or a non-finite odometry, whose rotation is then reported as 0).
@@ -130,5 +232,15 @@ struct IntervalMatchScratch {
                                                              double odometry_rotation_deg,
                                                              const IntervalMatchParams& params,
                                                              IntervalMatchScratch scratch) noexcept;
+
+/// The rotation the firmware uses for a robot turning in place: the interval match of the
+/// significant vertical edges; when it finds too few, the profile match of the zero-crossing
+/// profiles (when both are given); when neither measures, the odometry (`measured` false,
+/// `source` odometry, `why` the last reason, the profile figures of the refused match kept).
+[[nodiscard]] ViewRotation measure_view_rotation_or_odometry(
+    std::span<const ImageEdge> previous, std::span<const ImageEdge> current,
+    const ViewProfile* previous_profile, const ViewProfile* current_profile, const StereoRig& rig,
+    double odometry_rotation_deg, const IntervalMatchParams& params,
+    IntervalMatchScratch scratch) noexcept;
 
 }  // namespace marvel::core::features
