@@ -85,9 +85,10 @@ struct EdgeStats {
 /// Caller-owned planes the edge stage works in, all at least the image size (packed or strided).
 /// After a run `smooth_x` holds the image smoothed along the rows, `second_x` the image
 /// smoothed in both directions (G * I), `response` the LoG response (the discrete Laplacian
-/// of G * I); `visited` is scratch of the contour linking. `row` is scratch for one padded image
-/// row: at least width + 2*kMaxKernelRadius floats (or height + 2*kMaxKernelRadius, whichever is
-/// larger).
+/// of G * I); `visited` holds the linking marks (1 where a code is set), which the contour
+/// linking consumes. `row` is scratch for one padded image row, then for the classification's
+/// bit planes: at least width + 2*kMaxKernelRadius floats (or height + 2*kMaxKernelRadius,
+/// whichever is larger).
 struct EdgeScratch {
   ImageF32 smooth_x;
   ImageF32 second_x;
