@@ -114,6 +114,16 @@ constexpr std::array<std::uint64_t, 256> kSpreadBits = [] {
   return t;
 }();
 
+/// Set bits of each byte value (a table: the baseline instruction set has no population count,
+/// and the compiler's fallback is a library call the core may not make).
+constexpr std::array<std::uint8_t, 256> kBitCount = [] {
+  std::array<std::uint8_t, 256> t{};
+  for (unsigned b = 0; b < 256; ++b) {
+    for (unsigned v = b; v != 0; v >>= 1) t[b] = static_cast<std::uint8_t>(t[b] + (v & 1u));
+  }
+  return t;
+}();
+
 // The kernels, once for the baseline instruction set and, on x86-64, once for AVX2 (chosen at
 // run time; no fused multiply-add, so both give the same bytes).
 namespace baseline {
@@ -121,7 +131,7 @@ namespace baseline {
 }  // namespace baseline
 #if defined(__x86_64__)
 #pragma GCC push_options
-#pragma GCC target("avx2,popcnt")
+#pragma GCC target("avx2")
 #define MARVEL_EDGES_AVX2 1
 namespace avx2 {
 #include "edges_kernels.hpp"  // NOLINT(bugprone-suspicious-include)
@@ -129,17 +139,15 @@ namespace avx2 {
 #undef MARVEL_EDGES_AVX2
 #pragma GCC pop_options
 
-/// AVX2 usable: the CPU has it (CPUID 7.EBX bit 5) and POPCNT (CPUID 1.ECX bit 23), and the OS
-/// saves the YMM state (XGETBV).
+/// AVX2 usable: the CPU has it (CPUID 7.EBX bit 5) and the OS saves the YMM state (XGETBV).
 bool avx2_usable() noexcept {
   std::uint32_t a = 0, b = 0, c = 0, d = 0;
   __asm__("cpuid" : "=a"(a), "=b"(b), "=c"(c), "=d"(d) : "a"(0u), "c"(0u));
   if (a < 7u) return false;
   __asm__("cpuid" : "=a"(a), "=b"(b), "=c"(c), "=d"(d) : "a"(1u), "c"(0u));
-  const bool popcnt = ((c >> 23) & 1u) != 0u;
   const bool osxsave = ((c >> 27) & 1u) != 0u;
   const bool avx = ((c >> 28) & 1u) != 0u;
-  if (!popcnt || !osxsave || !avx) return false;
+  if (!osxsave || !avx) return false;
   std::uint32_t lo = 0, hi = 0;
   __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0u));
   if ((lo & 6u) != 6u) return false;

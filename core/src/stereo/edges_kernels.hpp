@@ -338,11 +338,12 @@ void classify_row(ConstImageF32 resp, int y, const Thresholds& t, const BitWord*
     std::memcpy(&four, reinterpret_cast<const unsigned char*>(cand) + x / 8, sizeof four);
     return static_cast<unsigned>(four >> (x % 8)) & ((1u << kLanes) - 1u);
   };
+  static_assert(kLanes <= 8, "kBitCount counts up to eight lanes at a time");
   const auto count = [&](const CodeBits& b) {
-    n.positive += static_cast<std::uint32_t>(std::popcount(b.positive));
-    n.negative += static_cast<std::uint32_t>(std::popcount(b.negative));
-    n.horizontal += static_cast<std::uint32_t>(std::popcount(b.horizontal));
-    n.weak += static_cast<std::uint32_t>(std::popcount(b.weak));
+    n.positive += kBitCount[b.positive];
+    n.negative += kBitCount[b.negative];
+    n.horizontal += kBitCount[b.horizontal];
+    n.weak += kBitCount[b.weak];
   };
   const auto scalar = [&](int x) {
     const float l = m[x > 0 ? x - 1 : x];
