@@ -100,6 +100,7 @@ std::expected<std::vector<SimVisit>, std::string> load_visits(const SimProtocolO
       if (seq->views.empty()) return std::unexpected(dir.string() + ": no views");
       auto params = core::pipeline::data_set_params_for(seq->header.rig, 1.0);
       if (!params) return std::unexpected(core_error(dir.string() + ": rig", params.error()));
+      params->max_position_uncertainty_ft = options.max_position_uncertainty_ft;
       if (!have_rig) {
         rig_out = seq->header.rig;
         have_rig = true;
@@ -576,6 +577,7 @@ std::expected<SimProtocolResult, std::string> run_sim_protocol(const SimProtocol
   SimProtocolResult result;
   result.recognition = options.recognition;
   result.point_position = options.point_position;
+  result.max_position_uncertainty_ft = options.max_position_uncertainty_ft;
   core::StereoRig rig{};
   auto visits = load_visits(options, *arena, rig, progress);
   if (!visits) return std::unexpected(visits.error());

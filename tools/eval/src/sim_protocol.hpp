@@ -45,6 +45,9 @@ struct SimProtocolOptions {
   /// Recognition parameters of every trial and model update; grid_size_ft is replaced by each
   /// run's grid size. Default: sim_recognition_params().
   core::recognition::RecognitionParams recognition = sim_recognition_params();
+  /// Edges with more position uncertainty are left out of the data sets (0 keeps all, the
+  /// thesis; core/pipeline/data_set_builder.hpp).
+  double max_position_uncertainty_ft = core::pipeline::DataSetParams{}.max_position_uncertainty_ft;
   /// Where each data point lies in its grid square (core/pipeline/data_set_builder.hpp).
   core::pipeline::PointPosition point_position = core::pipeline::PointPosition::feature_mean;
 };
@@ -173,6 +176,7 @@ struct SimProtocolResult {
   /// The options' recognition parameters and point position the run used.
   core::recognition::RecognitionParams recognition{};
   core::pipeline::PointPosition point_position = core::pipeline::PointPosition::feature_mean;
+  double max_position_uncertainty_ft = 0.0;
   std::vector<SimVisit> visits;
   std::vector<SimGridRun> grids;  ///< In options.grid_sizes_ft order.
   std::vector<UpdateVariant> update_variants;

@@ -374,10 +374,11 @@ void add_sim_protocol_sections(HtmlReport& report, const SimProtocolResult& resu
       std::string(result.point_position == core::pipeline::PointPosition::feature_mean
                       ? "at the mean position of the edges in it"
                       : "at the square's centre") +
-      "; edges whose position is uncertain over more than " +
-      fixed(core::pipeline::DataSetParams{}.max_position_uncertainty_ft, 0) +
-      " ft left out). Refinement stops: delta_1 = " +
-      fixed(result.recognition.variance_small_squares2, 3) +
+      (result.max_position_uncertainty_ft > 0.0
+           ? "; edges whose position is uncertain over more than " +
+                 fixed(result.max_position_uncertainty_ft, 0) + " ft left out"
+           : std::string("; every edge kept")) +
+      "). Refinement stops: delta_1 = " + fixed(result.recognition.variance_small_squares2, 3) +
       ", delta_2 = " + fixed(result.recognition.variance_change_squares2, 3) +
       " squared squares (thesis: 1 and 0.1). For Rooms 913, 914 and 915 Model 1 is the "
       "first data set and Model k the update of Model k-1 with data set k, brought into the "
