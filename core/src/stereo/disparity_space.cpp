@@ -35,24 +35,40 @@ void thin(const DisparityPlane& p, int jump, std::span<PlaneRow> rows, PlaneStat
     const std::uint32_t wb = write;
     p.offsets[i] = wb;
     if (p.horizontal[i] == 0) {
+      // The previous row's kept cells from the first one within c of the current run (runs
+      // ascend, so this only moves forward).
+      std::uint32_t prev = prev_begin;
       std::uint32_t k = rb;
       while (k < re) {
         const std::uint32_t a = k;
-        while (k + 1 < re && cells[k + 1].column == cells[k].column + 1) ++k;
+        std::uint32_t on_count = (cells[k].flags & kPlaneOnEpipolar) != 0 ? 1u : 0u;
+        while (k + 1 < re && cells[k + 1].column == cells[k].column + 1) {
+          ++k;
+          on_count += (cells[k].flags & kPlaneOnEpipolar) != 0 ? 1u : 0u;
+        }
         const std::uint32_t b = k;
         ++k;
-        bool any_on = false;
-        for (std::uint32_t q = a; q <= b; ++q)
-          any_on = any_on || (cells[q].flags & kPlaneOnEpipolar);
+        const bool any_on = on_count > 0;
         const int ca = cells[a].column;
         const int cb = cells[b].column;
+        while (prev < prev_end && cells[prev].column < ca - jump) ++prev;
+        // One eligible cell (a single-cell run, or one epipolar-row cell): it is kept whatever
+        // the target.
+        const std::uint32_t eligible = any_on ? on_count : b - a + 1;
+        std::uint32_t keep = a;
+        if (eligible == 1) {
+          if (any_on) {
+            while ((cells[keep].flags & kPlaneOnEpipolar) == 0) ++keep;
+          }
+          cells[write++] = cells[keep];  // write <= a <= keep: never overwrites unread cells
+          continue;
+        }
         // Target: the previous row's nearest kept cell within c, else the run centre (twice the
         // target, so the centre of an even run is exact).
         int target2 = ca + cb;
         int best = jump + 1;
-        for (std::uint32_t q = prev_begin; q < prev_end; ++q) {
+        for (std::uint32_t q = prev; q < prev_end; ++q) {
           const int c = cells[q].column;
-          if (c < ca - jump) continue;
           if (c > cb + jump) break;
           const int dist = c < ca ? ca - c : (c > cb ? c - cb : 0);
           if (dist < best) {
@@ -60,7 +76,6 @@ void thin(const DisparityPlane& p, int jump, std::span<PlaneRow> rows, PlaneStat
             target2 = 2 * c;
           }
         }
-        std::uint32_t keep = a;
         int keep_dist = -1;
         for (std::uint32_t q = a; q <= b; ++q) {
           if (any_on && (cells[q].flags & kPlaneOnEpipolar) == 0) continue;
@@ -240,13 +255,20 @@ float max_deviation(const PlaneCell* c, std::uint32_t a, std::uint32_t b,
   const float dy = c[b].disparity - c[a].disparity;
   const float norm = std::sqrt(dx * dx + dy * dy);
   float best = 0.0f;
+  // The quotient only for a numerator above the best one so far: a smaller or equal numerator
+  // cannot give a larger (rounded) quotient, so the result is the same as dividing every one.
+  float best_raw = 0.0f;
   at = a;
+  const float d0 = c[a].disparity;
   for (std::uint32_t q = a + 1; q < b; ++q) {
-    const float dev =
-        std::fabs(dy * static_cast<float>(q - a) - dx * (c[q].disparity - c[a].disparity)) / norm;
-    if (dev > best) {
-      best = dev;
-      at = q;
+    const float raw = std::fabs(dy * static_cast<float>(q - a) - dx * (c[q].disparity - d0));
+    if (raw > best_raw) {
+      best_raw = raw;
+      const float dev = raw / norm;
+      if (dev > best) {
+        best = dev;
+        at = q;
+      }
     }
   }
   return best;

@@ -6,6 +6,10 @@
 #include <cstring>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace marvel::core::stereo {
 namespace {
 
@@ -184,7 +188,7 @@ constexpr int row_words(int width) noexcept { return (width + 63) / 64; }
 
 /// Marks the right image's positive and negative crossings of each row in the bit maps RP and
 /// RN of 3.3: bit x of words [(2y + sign) * row_words(width), ...) of ws.right_bits.
-void mark_right_crossings(const EdgeMaps& maps, int width, int height,
+void mark_right_crossings(const EdgeMaps& maps, int width, int height, int eps,
                           const StereoWorkspaceView& ws) noexcept {
   const int words = row_words(width);
   const std::uint8_t positive = code_of(EdgeSign::positive);
@@ -203,6 +207,19 @@ void mark_right_crossings(const EdgeMaps& maps, int width, int height,
       neg[w] = 0;
     }
     int x = 0;
+#if defined(__SSE2__)
+    // 16 pixels at a time: byte compares, then one bit per byte.
+    const __m128i want_pos = _mm_set1_epi8(static_cast<char>(positive));
+    const __m128i want_neg = _mm_set1_epi8(static_cast<char>(negative));
+    for (; x + 16 <= width; x += 16) {
+      const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(codes + x));
+      const auto p16 = static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, want_pos)));
+      const auto n16 = static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, want_neg)));
+      // x % 64 is a multiple of 16, so the 16 bits stay in one word.
+      pos[x / 64] |= static_cast<std::uint64_t>(p16) << (x % 64);
+      neg[x / 64] |= static_cast<std::uint64_t>(n16) << (x % 64);
+    }
+#endif
     // 8 pixels at a time: the bytes equal to a code as bit 7 of each byte (exact, no carries).
     for (; x + 8 <= width; x += 8) {
       std::uint64_t word = 0;
@@ -220,6 +237,18 @@ void mark_right_crossings(const EdgeMaps& maps, int width, int height,
       if (codes[x] == negative) neg[x / 64] |= std::uint64_t{1} << (x % 64);
     }
   }
+  // The band's off-epipolar rows of every right row r, both signs (StereoWorkspaceView).
+  const std::size_t row_stride = 2 * static_cast<std::size_t>(words);
+  for (int r = -kMaxVerticalTolerance; r < height + kMaxVerticalTolerance; ++r) {
+    std::uint64_t* near =
+        ws.near_bits.data() + static_cast<std::size_t>(r + kMaxVerticalTolerance) * row_stride;
+    for (std::size_t w = 0; w < row_stride; ++w) near[w] = 0;
+    for (int yr = std::max(r - eps, 0); yr <= std::min(r + eps, height - 1); ++yr) {
+      if (yr == r) continue;
+      const std::uint64_t* src = ws.right_bits.data() + static_cast<std::size_t>(yr) * row_stride;
+      for (std::size_t w = 0; w < row_stride; ++w) near[w] |= src[w];
+    }
+  }
 }
 
 /// Fills the sparse disparity-space plane of one contour (3.3): row i lists, columns
@@ -232,14 +261,12 @@ void mark_right_crossings(const EdgeMaps& maps, int width, int height,
 /// not fit.
 std::uint32_t build_plane(const ChannelContext& cx, std::span<const EdgePoint> pts,
                           const SupportGrid* window, const StereoWorkspaceView& ws) noexcept {
-  constexpr int kMaxSources = 2 * kMaxVerticalTolerance + 1;
   const auto cap = static_cast<std::uint32_t>(ws.plane_cells.size());
   const float raw_min = static_cast<float>(cx.cols.raw_min);
   // Output disparity d of column k is about raw_min + k + centre offset.
   const float column_of_d = -raw_min - cx.match->centre_offset_x_px;
   const int words = row_words(cx.width);
-  std::array<const std::uint64_t*, kMaxSources> bits{};
-  std::array<const float*, kMaxSources> sub{};
+  const std::size_t row_stride = 2 * static_cast<std::size_t>(words);
   std::uint32_t n = 0;
   std::uint32_t dropped = 0;
   ws.plane_offsets[0] = 0;
@@ -248,23 +275,19 @@ std::uint32_t build_plane(const ChannelContext& cx, std::span<const EdgePoint> p
     const bool horizontal = p.sign == EdgeSign::horizontal;
     ws.horizontal[i] = horizontal ? 1 : 0;
     const int r = p.y_px + cx.dy;
-    if (horizontal) {
+    // No row of the band r - epsilon .. r + epsilon in the image: an empty row.
+    if (horizontal || r + cx.eps < 0 || r - cx.eps >= cx.height) {
       ws.plane_offsets[i + 1] = n;
       continue;
     }
-    // The rows of the band in order of preference, r + 0, -1, +1, -2, +2, ...: the first with
-    // a crossing at a column gives its sub-pixel x.
-    int sources = 0;
-    bool on_row = false;  // row r itself is a source (the first)
     const std::size_t sign_words = sign_index(p.sign) * static_cast<std::size_t>(words);
-    for (int a = 0; a <= 2 * cx.eps; ++a) {
-      const int yr = r + cx.order[static_cast<std::size_t>(a)];
-      if (yr < 0 || yr >= cx.height) continue;
-      if (a == 0) on_row = true;
-      const auto j = static_cast<std::size_t>(sources++);
-      bits[j] = ws.right_bits.data() + 2 * static_cast<std::size_t>(yr * words) + sign_words;
-      sub[j] = cx.right->subpixel_dx.row(yr).data();
-    }
+    const bool on_row = r >= 0 && r < cx.height;  // the epipolar row itself is in the image
+    const std::uint64_t* on_bits =
+        on_row ? ws.right_bits.data() + static_cast<std::size_t>(r) * row_stride + sign_words
+               : nullptr;
+    const std::uint64_t* near_bits =
+        ws.near_bits.data() + static_cast<std::size_t>(r + kMaxVerticalTolerance) * row_stride +
+        sign_words;
     const int base = p.x_pixel - cx.cols.raw_min;  // right column of k = 0
     int k_lo = 0;
     int k_hi = cx.cols.count - 1;
@@ -282,10 +305,9 @@ std::uint32_t build_plane(const ChannelContext& cx, std::span<const EdgePoint> p
     const int x_lo = std::max(0, base - k_hi);
     const int x_hi = std::min(cx.width - 1, base - k_lo);
     // Right x descending = column ascending.
-    for (int w = sources > 0 && x_lo <= x_hi ? x_hi / 64 : -1; w >= 0 && w >= x_lo / 64; --w) {
-      const std::uint64_t on = on_row ? bits[0][w] : 0;
-      std::uint64_t near = 0;
-      for (int j = on_row ? 1 : 0; j < sources; ++j) near |= bits[static_cast<std::size_t>(j)][w];
+    for (int w = x_lo <= x_hi ? x_hi / 64 : -1; w >= 0 && w >= x_lo / 64; --w) {
+      const std::uint64_t on = on_row ? on_bits[w] : 0;
+      const std::uint64_t near = near_bits[w];
       std::uint64_t any = on | near;
       if (w == x_hi / 64 && x_hi % 64 != 63) any &= (std::uint64_t{2} << (x_hi % 64)) - 1;
       if (w == x_lo / 64) any &= ~std::uint64_t{0} << (x_lo % 64);
@@ -293,14 +315,22 @@ std::uint32_t build_plane(const ChannelContext& cx, std::span<const EdgePoint> p
         const int bit = 63 - std::countl_zero(any);
         any &= ~(std::uint64_t{1} << bit);
         const int x = w * 64 + bit;
-        const auto flags = static_cast<std::uint8_t>(((on >> bit) & 1u ? kPlaneOnEpipolar : 0) |
+        const bool is_on = ((on >> bit) & 1u) != 0;
+        const auto flags = static_cast<std::uint8_t>((is_on ? kPlaneOnEpipolar : 0) |
                                                      ((near >> bit) & 1u ? kPlaneNearEpipolar : 0));
-        std::size_t u = 0;  // the first source with the crossing
-        if (((on >> bit) & 1u) == 0) {
-          u = on_row ? 1 : 0;
-          while (((bits[u][w] >> bit) & 1u) == 0) ++u;
+        // The sub-pixel x of the first row of the band with the crossing, in the order r + 0,
+        // -1, +1, -2, +2, ... (a near-only cell: some row other than r has it).
+        int yr = r;
+        if (!is_on) {
+          for (int a = 1; a <= 2 * cx.eps; ++a) {
+            yr = r + cx.order[static_cast<std::size_t>(a)];
+            if (yr < 0 || yr >= cx.height) continue;
+            const std::uint64_t* row_bits =
+                ws.right_bits.data() + static_cast<std::size_t>(yr) * row_stride + sign_words;
+            if ((row_bits[w] >> bit) & 1u) break;
+          }
         }
-        const float xs = static_cast<float>(x) + sub[u][x];
+        const float xs = static_cast<float>(x) + cx.right->subpixel_dx(x, yr);
         if (n >= cap) {
           ++dropped;
           continue;
@@ -366,25 +396,34 @@ std::uint32_t recheck_figural(std::span<const EdgePoint> pts, std::span<float> d
 /// disparities lie within `gate_px` of its own (on a straight piece of the disparity-space
 /// contour, 5-2.c, the mean of a centred window is the line's value at the point; the mean
 /// averages out the positional noise of single crossings). Horizontal points keep their
-/// interpolated values. `scratch` holds at least pts.size() values.
+/// interpolated values. `scratch` and `measured` hold at least pts.size() values each.
 void smooth_along_contour(std::span<const EdgePoint> pts, std::span<float> d, int radius,
-                          float gate_px, std::span<float> scratch) noexcept {
+                          float gate_px, std::span<float> scratch,
+                          std::span<float> measured) noexcept {
   const auto n = static_cast<int>(pts.size());
-  const auto measured = [&](int q) {
-    return d[static_cast<std::size_t>(q)] != kNoDisparity &&
-           pts[static_cast<std::size_t>(q)].sign != EdgeSign::horizontal;
-  };
+  // The measured disparities, NaN elsewhere (no gate admits a NaN): the window loop below has
+  // no branches. Adding 0 to the sums leaves them unchanged (they are never -0), so they are
+  // the same as summing only the admitted values.
+  const float nan = std::numeric_limits<float>::quiet_NaN();
   for (int q = 0; q < n; ++q) {
     const auto uq = static_cast<std::size_t>(q);
-    scratch[uq] = d[uq];
-    if (!measured(q)) continue;
+    measured[uq] = d[uq] != kNoDisparity && pts[uq].sign != EdgeSign::horizontal ? d[uq] : nan;
+  }
+  for (int q = 0; q < n; ++q) {
+    const auto uq = static_cast<std::size_t>(q);
+    const float dq = measured[uq];
+    if (std::isnan(dq)) {
+      scratch[uq] = d[uq];
+      continue;
+    }
     float sum = 0.0f;
     float count = 0.0f;
-    for (int r = std::max(q - radius, 0); r <= std::min(q + radius, n - 1); ++r) {
-      const auto ur = static_cast<std::size_t>(r);
-      if (!measured(r) || std::fabs(d[ur] - d[uq]) > gate_px) continue;
-      sum += d[ur];
-      count += 1.0f;
+    const int hi = std::min(q + radius, n - 1);
+    for (int r = std::max(q - radius, 0); r <= hi; ++r) {
+      const float v = measured[static_cast<std::size_t>(r)];
+      const bool ok = std::fabs(v - dq) <= gate_px;
+      sum += ok ? v : 0.0f;
+      count += ok ? 1.0f : 0.0f;
     }
     scratch[uq] = sum / count;
   }
@@ -442,7 +481,9 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
   if (ws.coarse_a.size() < static_cast<std::size_t>(grid_columns * grid_rows) ||
       ws.coarse_b.size() < static_cast<std::size_t>(grid_columns * grid_rows) ||
       ws.coarse_around.size() < static_cast<std::size_t>(grid_columns * grid_rows) ||
-      ws.right_bits.size() < 2 * static_cast<std::size_t>(height * row_words(width))) {
+      ws.right_bits.size() < 2 * static_cast<std::size_t>(height * row_words(width)) ||
+      ws.near_bits.size() <
+          2 * static_cast<std::size_t>((height + 2 * kMaxVerticalTolerance) * row_words(width))) {
     return std::unexpected(Error::capacity_exceeded);
   }
   MatchStats st;
@@ -485,7 +526,7 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
     if (!re) return std::unexpected(re.error());
     ss.left_edges = *le;
     ss.right_edges = *re;
-    mark_right_crossings(ws.right_maps, width, height, ws);
+    mark_right_crossings(ws.right_maps, width, height, cx.eps, ws);
     ws.point_counts[s] = static_cast<std::uint32_t>(points.size());
     ws.contour_counts[s] = static_cast<std::uint32_t>(contours.size());
     std::span<std::uint8_t> marks = ws.marks[s];
@@ -643,7 +684,7 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
       if (match_.disparity_smoothing_points > 0) {
         smooth_along_contour(cp, cd, static_cast<int>(match_.disparity_smoothing_points),
                              match_.plane.consistent_disparity_tolerance_px,
-                             ws.plane_scratch->near_distance);
+                             ws.plane_scratch->near_distance, ws.plane_scratch->unique_disparity);
       }
     }
     for (std::size_t i = 0; i < all.size(); ++i) {

@@ -71,6 +71,67 @@ struct PairTimes {
 
 bool g_stats = false;  // --stats: per-channel counts of every pair
 
+/// FNV-1a over raw bytes (the --hash mode's output fingerprint).
+struct Fnv {
+  std::uint64_t h = 1469598103934665603ull;
+  void add(const void* data, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  }
+  template <class T>
+  void add_value(const T& v) {
+    add(&v, sizeof v);
+  }
+};
+
+/// --hash: one matcher run of a pair; prints fingerprints of the edge points (input of the
+/// matcher) and of everything the matcher wrote (output edgels field by field, every channel's
+/// stage marks and disparities, the counters), so two builds can be compared byte for byte.
+template <const CapacityProfile& P>
+void hash_pair(const char* name, const BenchPair& p, StereoWorkspace<P>& ws,
+               std::vector<MatchedEdgel>& storage) {
+  const StereoMatcher matcher(EdgeParams{}, p.match);
+  Bounded<MatchedEdgel> out(storage);
+  auto st = matcher.run(p.left_view(), p.right_view(), ws, out);
+  if (!st) {
+    std::printf("%s: matcher error\n", name);
+    std::exit(1);
+  }
+  Fnv edges;
+  Fnv match;
+  for (std::size_t s = 0; s < st->scales; ++s) {
+    for (const EdgePoint& e : ws.left_points(s)) {
+      edges.add_value(e.x_px);
+      edges.add_value(e.y_px);
+      edges.add_value(e.sign);
+      edges.add_value(e.contour);
+      edges.add_value(e.x_pixel);
+    }
+    match.add(ws.stage_marks(s).data(), ws.stage_marks(s).size());
+    match.add(ws.point_disparities(s).data(), ws.point_disparities(s).size_bytes());
+    const ScaleMatchStats& c = st->scale[s];
+    match.add_value(c.plane);
+    const std::uint32_t counts[] = {
+        c.right_dropped,    c.after_matching,           c.after_extension,   c.after_figural,
+        c.after_gradient,   c.after_subsumption,        c.after_consistency, c.output,
+        c.coarse_resolved,  c.coarse_rejected,          c.not_unique,        c.removed_recheck,
+        c.skipped_contours, c.figural_continuity_length};
+    match.add(counts, sizeof counts);
+  }
+  for (const MatchedEdgel& e : out.items()) {
+    match.add_value(e.x_left_px);
+    match.add_value(e.y_px);
+    match.add_value(e.disparity_px);
+    match.add_value(e.contour);
+    match.add_value(e.sign);
+    match.add_value(e.scale);
+    match.add_value(e.interpolated);
+  }
+  std::printf("%-28s edges %016llx  matcher %016llx  matched %u\n", name,
+              static_cast<unsigned long long>(edges.h), static_cast<unsigned long long>(match.h),
+              st->matched);
+}
+
 /// Edge stage alone (both images, every channel, as the matcher runs it).
 void run_edges(const EdgeParams& ep, float vertical_offset_px, ConstImageU8 l, ConstImageU8 r,
                const StereoWorkspaceView& v) {
@@ -193,6 +254,7 @@ int main(int argc, char** argv) {
   int runs = 11;
   int views = 8;
   bool only_thesis = false;
+  bool hash = false;  // --hash: output fingerprints instead of times
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) {
       runs = 1;
@@ -205,11 +267,36 @@ int main(int argc, char** argv) {
     }
     if (std::strcmp(argv[i], "--thesis-only") == 0) only_thesis = true;
     if (std::strcmp(argv[i], "--stats") == 0) g_stats = true;
+    if (std::strcmp(argv[i], "--hash") == 0) hash = true;
   }
   cv::setNumThreads(1);
   static StereoWorkspace<profiles::thesis_288x227> ws_thesis;
   static StereoWorkspace<profiles::vga_640x480> ws_vga;
   std::vector<MatchedEdgel> storage(profiles::vga_640x480.max_matches);
+  if (hash) {
+    // The thesis-rig pairs of Room 914 and the Middlebury pairs, one matcher run each.
+    const std::vector<BenchPair> rooms =
+        rendered_pairs("room914", world::thesis_rig(), 64.0f, views);
+    for (std::size_t k = 0; k < rooms.size(); ++k) {
+      hash_pair(("room914 view " + std::to_string(k)).c_str(), rooms[k], ws_thesis, storage);
+    }
+    if (only_thesis) return 0;
+    for (const MiddleburyScene& scene : kMiddleburyScenes) {
+      if (auto pair = load_middlebury(scene)) {
+        BenchPair p;
+        p.width = pair->left.width();
+        p.height = pair->left.height();
+        p.left.assign(pair->left.pixels().begin(), pair->left.pixels().end());
+        p.right.assign(pair->right.pixels().begin(), pair->right.pixels().end());
+        p.match.max_disparity_px = scene.max_disparity_px;
+        p.match.vertical_tolerance_px = 0;
+        hash_pair((std::string("middlebury ") + scene.name).c_str(), p, ws_vga, storage);
+      } else {
+        std::printf("middlebury %s: data missing\n", scene.name);
+      }
+    }
+    return 0;
+  }
   std::printf(
       "bench_stereo: mean over pairs of the median of %d runs, ms per pair, one core; ours = "
       "edges + matching (3 channels), ratios ours / OpenCV (< 1: ours faster)\n",

@@ -167,6 +167,11 @@ struct StereoWorkspaceView {
   /// (RP and RN of 3.3): bit x of row y, sign s (0 positive, 1 negative) is bit x % 64 of word
   /// (2y + s) * ceil(width / 64) + x / 64.
   std::span<std::uint64_t> right_bits;
+  /// Per right row r = -kMaxVerticalTolerance .. height - 1 + kMaxVerticalTolerance and sign,
+  /// the OR of the crossing bit maps of the rows within +-epsilon of r other than r itself (the
+  /// band's off-epipolar rows): bit x of word (2 (r + kMaxVerticalTolerance) + s) *
+  /// ceil(width / 64) + x / 64.
+  std::span<std::uint64_t> near_bits;
   std::span<PlaneRow> rows;  ///< kMaxContourLength.
   PlaneScratch* plane_scratch = nullptr;
   std::span<CoarseCell> coarse_a;
@@ -212,6 +217,9 @@ struct StereoWorkspace {
   std::array<std::uint8_t, kMaxContourLength> horizontal{};
   std::array<std::uint64_t, static_cast<std::size_t>(2 * kHeight * ((kWidth + 63) / 64))>
       right_bits{};
+  std::array<std::uint64_t, static_cast<std::size_t>(2 * (kHeight + 2 * kMaxVerticalTolerance) *
+                                                     ((kWidth + 63) / 64))>
+      near_bits{};
   std::array<PlaneRow, kMaxContourLength> rows{};
   PlaneScratch plane_scratch{};
   std::array<CoarseCell, kCoarseCells> coarse_a{};
@@ -239,6 +247,7 @@ struct StereoWorkspace {
     v.plane_offsets = plane_offsets;
     v.horizontal = horizontal;
     v.right_bits = right_bits;
+    v.near_bits = near_bits;
     v.rows = rows;
     v.plane_scratch = &plane_scratch;
     v.coarse_a = coarse_a;
