@@ -114,15 +114,15 @@ constexpr std::array<std::uint64_t, 256> kSpreadBits = [] {
   return t;
 }();
 
-/// Set bits of each byte value (a table: the baseline instruction set has no population count,
-/// and the compiler's fallback is a library call the core may not make).
-constexpr std::array<std::uint8_t, 256> kBitCount = [] {
-  std::array<std::uint8_t, 256> t{};
-  for (unsigned b = 0; b < 256; ++b) {
-    for (unsigned v = b; v != 0; v >>= 1) t[b] = static_cast<std::uint8_t>(t[b] + (v & 1u));
-  }
-  return t;
-}();
+/// Set bits of a word (written out: the baseline instruction set has no population count, and
+/// the compiler's fallback is a library call the core may not make).
+constexpr std::uint32_t bit_count(std::uint64_t v) noexcept {
+  v = v - ((v >> 1) & 0x5555555555555555u);
+  v = (v & 0x3333333333333333u) + ((v >> 2) & 0x3333333333333333u);
+  v = (v + (v >> 4)) & 0x0f0f0f0f0f0f0f0fu;
+  return static_cast<std::uint32_t>((v * 0x0101010101010101u) >> 56);
+}
+static_assert(bit_count(0) == 0 && bit_count(~std::uint64_t{0}) == 64 && bit_count(0x8001) == 2);
 
 // The kernels, once for the baseline instruction set and, on x86-64, once for AVX2 (chosen at
 // run time; no fused multiply-add, so both give the same bytes).

@@ -209,13 +209,18 @@ void row_bits(const float* __restrict m, const float* __restrict u, int w, float
     b.le_right[i] = 0;
     if (up_le_down != nullptr) up_le_down[i] = 0;
   }
+  IV next_lane;  // lane i + 1, the last lane itself (a vector ending the row has no right pixel)
+  for (int i = 0; i < kLanes; ++i) next_lane[i] = std::min(i + 1, kLanes - 1);
   int x = 0;
-  for (; x + kLanes < w; x += kLanes) {
+  for (; x + kLanes <= w; x += kLanes) {
     const FV c = load_fv(m + x);
     const FV ac = abs_of(c);
     put_lanes(b.big, x, lane_bits(IV(ac > dead_zone)));
     put_lanes(b.nonneg, x, lane_bits(IV(c >= 0.0f)));
-    put_lanes(b.le_right, x, lane_bits(IV(ac <= abs_of(load_fv(m + x + 1)))));
+    const bool inner = x + kLanes < w;
+    const FV r = inner ? load_fv(m + x + 1) : __builtin_shuffle(c, next_lane);
+    const unsigned last = inner ? 0u : 1u << (kLanes - 1);
+    put_lanes(b.le_right, x, lane_bits(IV(ac <= abs_of(r))) & ~last);
     if (up_le_down != nullptr) {
       put_lanes(up_le_down, x, lane_bits(IV(abs_of(load_fv(u + x)) <= ac)));
     }
@@ -338,13 +343,6 @@ void classify_row(ConstImageF32 resp, int y, const Thresholds& t, const BitWord*
     std::memcpy(&four, reinterpret_cast<const unsigned char*>(cand) + x / 8, sizeof four);
     return static_cast<unsigned>(four >> (x % 8)) & ((1u << kLanes) - 1u);
   };
-  static_assert(kLanes <= 8, "kBitCount counts up to eight lanes at a time");
-  const auto count = [&](const CodeBits& b) {
-    n.positive += kBitCount[b.positive];
-    n.negative += kBitCount[b.negative];
-    n.horizontal += kBitCount[b.horizontal];
-    n.weak += kBitCount[b.weak];
-  };
   const auto scalar = [&](int x) {
     const float l = m[x > 0 ? x - 1 : x];
     const float c = m[x];
@@ -357,7 +355,6 @@ void classify_row(ConstImageF32 resp, int y, const Thresholds& t, const BitWord*
     pending[x] = static_cast<std::uint8_t>(b.positive | b.negative | b.horizontal);
     const int row_edge = t.subpixel && (b.positive | b.negative) != 0 ? 1 : 0;
     sub[x] = row_offset<float>(l, c, r, pair_ratio<float>(l, c), pair_ratio<float>(c, r), row_edge);
-    count(b);
   };
   scalar(0);
   int x = 1;
@@ -384,7 +381,6 @@ void classify_row(ConstImageF32 resp, int y, const Thresholds& t, const BitWord*
         code_bits(bits, lane_bits(st.strong), lane_bits(st.horizontal), lane_bits(st.falling));
     spread_lanes(codes + x, b.positive | b.horizontal, b.negative | b.horizontal);
     spread_lanes(pending + x, b.positive | b.negative | b.horizontal, 0u);
-    count(b);
     const unsigned row_edges = t.subpixel ? b.positive | b.negative : 0u;
     if (row_edges == 0) {
       std::memcpy(sub + x, &zeros, sizeof zeros);
@@ -401,6 +397,20 @@ void classify_row(ConstImageF32 resp, int y, const Thresholds& t, const BitWord*
     std::memcpy(sub + x, &dx, sizeof dx);
   }
   for (; x < w; ++x) scalar(x);
+  // Counts of the row: codes by value, candidates from their bits (a weak one is a candidate
+  // without a code).
+  std::uint32_t pos = 0, neg = 0, hor = 0;
+  for (int i = 0; i < w; ++i) {
+    pos += codes[i] == 1 ? 1u : 0u;
+    neg += codes[i] == 2 ? 1u : 0u;
+    hor += codes[i] == 3 ? 1u : 0u;
+  }
+  std::uint32_t candidates = 0;
+  for (int i = 0; i < bit_plane_words(w); ++i) candidates += bit_count(cand[i]);
+  n.positive += pos;
+  n.negative += neg;
+  n.horizontal += hor;
+  n.weak += candidates - (pos + neg + hor);
 }
 
 /// The whole per-pixel part of a run, one row at a time after the row pass: column pass of
