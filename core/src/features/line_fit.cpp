@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 
 namespace marvel::core::features {
 namespace {
@@ -18,11 +19,12 @@ bool all_finite(std::span<const Eigen::Vector3d> points) noexcept {
   return true;
 }
 
-// Fit without the finiteness scan (callers have checked).
-Result<Line3> fit_checked(std::span<const Eigen::Vector3d> points) noexcept {
-  if (points.size() < 2) return std::unexpected(Error::empty_input);
+// The least-squares line's centroid and unit direction (oriented from the first point towards
+// the last). Caller: at least two finite points. False for coincident points.
+bool principal_axis(std::span<const Eigen::Vector3d> points, Eigen::Vector3d& centroid,
+                    Eigen::Vector3d& direction) noexcept {
   const double n = static_cast<double>(points.size());
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  centroid = Eigen::Vector3d::Zero();
   for (const Eigen::Vector3d& p : points) centroid += p;
   centroid /= n;
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
@@ -30,7 +32,7 @@ Result<Line3> fit_checked(std::span<const Eigen::Vector3d> points) noexcept {
     const Eigen::Vector3d q = p - centroid;
     scatter.noalias() += q * q.transpose();
   }
-  if (!(scatter.trace() > 0.0)) return std::unexpected(Error::numeric_failure);  // coincident
+  if (!(scatter.trace() > 0.0)) return false;  // coincident
   // Start from the chord: close to the principal axis for a chain of points along a line.
   Eigen::Vector3d v = points.back() - points.front();
   if (!(v.squaredNorm() > 0.0)) v = Eigen::Vector3d(1.0, 1.0, 1.0);
@@ -46,6 +48,17 @@ Result<Line3> fit_checked(std::span<const Eigen::Vector3d> points) noexcept {
   }
   // Orient the direction from the first point towards the last (deterministic sign).
   if (v.dot(points.back() - points.front()) < 0.0) v = -v;
+  direction = v;
+  return true;
+}
+
+// Fit without the finiteness scan (callers have checked).
+Result<Line3> fit_checked(std::span<const Eigen::Vector3d> points) noexcept {
+  if (points.size() < 2) return std::unexpected(Error::empty_input);
+  const double n = static_cast<double>(points.size());
+  Eigen::Vector3d centroid;
+  Eigen::Vector3d v;
+  if (!principal_axis(points, centroid, v)) return std::unexpected(Error::numeric_failure);
   Line3 line;
   line.centroid = centroid;
   line.direction = v;
@@ -65,10 +78,23 @@ Result<Line3> fit_checked(std::span<const Eigen::Vector3d> points) noexcept {
   return line;
 }
 
-// Largest orthogonal deviation of the segment's points from its least-squares line.
+// Largest orthogonal deviation of the segment's points from its least-squares line (0 for
+// fewer than two or coincident points): fit_checked's max_distance, without its other figures.
+// The square root of the largest squared distance is the largest distance exactly (the root is
+// correctly rounded and monotonic).
 double fit_error(std::span<const Eigen::Vector3d> points, Segment s) noexcept {
-  const auto line = fit_checked(points.subspan(s.first, s.size()));
-  return line ? line->max_distance : 0.0;
+  const std::span<const Eigen::Vector3d> p = points.subspan(s.first, s.size());
+  if (p.size() < 2) return 0.0;
+  Eigen::Vector3d centroid;
+  Eigen::Vector3d v;
+  if (!principal_axis(p, centroid, v)) return 0.0;
+  double max_sq = 0.0;
+  for (const Eigen::Vector3d& x : p) {
+    const Eigen::Vector3d q = x - centroid;
+    const double sq = (q - q.dot(v) * v).squaredNorm();
+    if (sq > max_sq) max_sq = sq;
+  }
+  return std::sqrt(max_sq);
 }
 
 // Index of the interior point farthest from the chord of segment s (s.first if none).
@@ -89,6 +115,25 @@ std::uint32_t farthest_from_chord(std::span<const Eigen::Vector3d> points, Segme
     }
   }
   return best;
+}
+
+// Whether no straight line passes within `tolerance` of all three points a, b, c, so that no
+// fit of a point set containing them is within tolerance: the best line for three points stays
+// half the triangle's smallest altitude from one of them (in 3-D too: projecting onto the
+// triangle's plane shortens every distance). A relative margin of 1e-9 keeps rounding on the
+// safe side, so the verdict never contradicts an exact fit.
+bool certainly_beyond(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                      double tolerance) noexcept {
+  const Eigen::Vector3d ab = b - a;
+  const Eigen::Vector3d ac = c - a;
+  const double twice_area = ab.cross(ac).norm();
+  const double ab_len = ab.norm();
+  const double ac_len = ac.norm();
+  const double bc_len = (c - b).norm();
+  double longest = ab_len > ac_len ? ab_len : ac_len;
+  if (bc_len > longest) longest = bc_len;
+  if (!(longest > 0.0)) return false;
+  return 0.5 * (twice_area / longest) > tolerance * (1.0 + 1e-9);
 }
 
 // Inserts `s` at position k of `out` (room has been checked).
@@ -126,15 +171,27 @@ Result<SplitMergeStats> split_and_merge(std::span<const Eigen::Vector3d> points,
   out.push(Segment{0, static_cast<std::uint32_t>(points.size() - 1)});
 
   // Split phase. Each step either splits segment k (at most capacity - 1 times) or moves on.
+  // sibling[j]: the pair of segments j, j + 1 are the two halves of a split segment, so their
+  // union is known to be beyond tolerance (pairs up to kMaxCachedPairs).
+  std::array<bool, kMaxCachedPairs> sibling{};
   std::size_t k = 0;
   const std::size_t max_steps = 2 * out.capacity() + 2;
   for (std::size_t step = 0; step < max_steps && k < out.size(); ++step) {
     const Segment s = out[k];
-    if (s.size() < 3 || fit_error(points, s) <= params.tolerance) {
+    if (s.size() < 3) {
       ++k;
       continue;
     }
+    // The fit is only needed when three of the points do not already rule it out.
+    const Eigen::Vector3d& a = points[s.first];
+    const Eigen::Vector3d& b = points[s.last];
     const std::uint32_t at = farthest_from_chord(points, s);
+    const bool beyond = certainly_beyond(a, points[(s.first + s.last) / 2], b, params.tolerance) ||
+                        certainly_beyond(a, points[at], b, params.tolerance);
+    if (!beyond && fit_error(points, s) <= params.tolerance) {
+      ++k;
+      continue;
+    }
     if (at <= s.first || at >= s.last) {
       ++k;
       continue;
@@ -148,6 +205,12 @@ Result<SplitMergeStats> split_and_merge(std::span<const Eigen::Vector3d> points,
     out[k] = Segment{s.first, at};
     insert_at(out, k + 1, Segment{at, s.last});
     ++stats.splits;
+    for (std::size_t j = out.size() - 2; j > k + 1; --j) {
+      if (j < kMaxCachedPairs) sibling[j] = sibling[j - 1];
+    }
+    if (k > 0 && k - 1 < kMaxCachedPairs) sibling[k - 1] = false;
+    if (k < kMaxCachedPairs) sibling[k] = true;
+    if (k + 1 < kMaxCachedPairs) sibling[k + 1] = false;
   }
 
   // Merge phase: merge the best-fitting adjacent pair while its union is within tolerance. The
@@ -155,11 +218,19 @@ Result<SplitMergeStats> split_and_merge(std::span<const Eigen::Vector3d> points,
   // so a merge refits only the two new pairs around it.
   std::array<double, kMaxCachedPairs> pair_error{};
   const bool cached = out.size() <= kMaxCachedPairs + 1;
+  // A pair whose ends and junction rule out a fit within tolerance can never merge: its error
+  // counts as infinite without fitting it.
   const auto union_error = [&](std::size_t j) {
+    if (certainly_beyond(points[out[j].first], points[out[j].last], points[out[j + 1].last],
+                         params.tolerance)) {
+      return std::numeric_limits<double>::infinity();
+    }
     return fit_error(points, Segment{out[j].first, out[j + 1].last});
   };
   if (cached) {
-    for (std::size_t j = 0; j + 1 < out.size(); ++j) pair_error[j] = union_error(j);
+    for (std::size_t j = 0; j + 1 < out.size(); ++j) {
+      pair_error[j] = sibling[j] ? std::numeric_limits<double>::infinity() : union_error(j);
+    }
   }
   const std::size_t max_merges = out.size();
   for (std::size_t m = 0; m < max_merges && out.size() > 1; ++m) {

@@ -3,7 +3,10 @@
 
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <limits>
+#include <random>
+#include <span>
 #include <vector>
 
 #include "marvel/core/features/line_fit.hpp"
@@ -117,4 +120,94 @@ TEST_CASE("split-and-merge rejects bad arguments") {
   auto bad = pts;
   bad[2].y() = std::numeric_limits<double>::infinity();
   CHECK(split_and_merge(bad, SplitMergeParams{0.1}, segs).error() == Error::numeric_failure);
+}
+
+namespace {
+
+// The plain split-and-merge (every segment and every adjacent pair fitted), the reference the
+// pruned one must reproduce exactly.
+std::vector<Segment> reference_split_and_merge(std::span<const Eigen::Vector3d> points,
+                                               double tolerance, std::size_t capacity) {
+  const auto error = [&](Segment s) {
+    const auto line = fit_line(points.subspan(s.first, s.size()));
+    return line ? line->max_distance : 0.0;
+  };
+  std::vector<Segment> out{{0, static_cast<std::uint32_t>(points.size() - 1)}};
+  for (std::size_t k = 0; k < out.size();) {
+    const Segment s = out[k];
+    if (s.size() < 3 || error(s) <= tolerance || out.size() == capacity) {
+      ++k;
+      continue;
+    }
+    const Eigen::Vector3d a = points[s.first];
+    Eigen::Vector3d u = points[s.last] - a;
+    const double len = u.norm();
+    if (len > 0.0) u /= len;
+    std::uint32_t at = s.first;
+    double best = -1.0;
+    for (std::uint32_t i = s.first + 1; i < s.last; ++i) {
+      const Eigen::Vector3d q = points[i] - a;
+      const double d = len > 0.0 ? (q - q.dot(u) * u).norm() : q.norm();
+      if (d > best) {
+        best = d;
+        at = i;
+      }
+    }
+    out[k] = {s.first, at};
+    out.insert(out.begin() + static_cast<std::ptrdiff_t>(k) + 1, Segment{at, s.last});
+  }
+  while (out.size() > 1) {
+    std::size_t pick = out.size();
+    double pick_error = tolerance;
+    for (std::size_t j = 0; j + 1 < out.size(); ++j) {
+      const double e = error({out[j].first, out[j + 1].last});
+      if (e <= pick_error && (pick == out.size() || e < pick_error)) {
+        pick = j;
+        pick_error = e;
+      }
+    }
+    if (pick == out.size()) break;
+    out[pick].last = out[pick + 1].last;
+    out.erase(out.begin() + static_cast<std::ptrdiff_t>(pick) + 1);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("split-and-merge gives exactly the segments of fitting every segment and pair") {
+  // Random polylines with noise: legs of random direction and length, points about 1 apart,
+  // with noise near the tolerance so that many decisions are close.
+  std::mt19937 rng(2024u);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_int_distribution<int> legs(1, 8);
+  std::uniform_int_distribution<int> length(2, 60);
+  std::array<Segment, 128> storage{};
+  std::size_t segments_seen = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<Eigen::Vector3d> points;
+    Eigen::Vector3d p(0.0, 0.0, 0.0);
+    const double noise = 0.2 + 0.8 * (unit(rng) + 1.0);
+    for (int leg = legs(rng); leg > 0; --leg) {
+      const Eigen::Vector3d d = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+      for (int i = length(rng); i > 0; --i) {
+        p += d;
+        points.push_back(p + noise * Eigen::Vector3d(unit(rng), unit(rng), unit(rng)));
+      }
+    }
+    if (points.size() < 2) continue;
+    for (const double tolerance : {0.5, 1.5, 3.0}) {
+      Bounded<Segment> out(storage);
+      REQUIRE(split_and_merge(points, SplitMergeParams{tolerance}, out).has_value());
+      const std::vector<Segment> expected =
+          reference_split_and_merge(points, tolerance, storage.size());
+      REQUIRE(out.size() == expected.size());
+      for (std::size_t i = 0; i < expected.size(); ++i) {
+        CHECK(out[i].first == expected[i].first);
+        CHECK(out[i].last == expected[i].last);
+      }
+      segments_seen += expected.size();
+    }
+  }
+  CHECK(segments_seen > 1000u);
 }
