@@ -232,19 +232,23 @@ void flatten(PlaneScratch& s, PlaneStats& st) noexcept {
   }
 }
 
-/// Marks `bit` on the rows covered by exactly one surviving track of `list`.
-void mark_unique(std::span<const PlaneTrack> list, std::span<const PlaneCell> cells,
-                 std::uint32_t n_rows, PlaneScratch& s, std::span<PlaneRow> rows,
-                 std::uint8_t bit) noexcept {
-  for (std::uint32_t i = 0; i < n_rows; ++i) s.coverage[i] = 0;
+/// Marks `bit` on the rows covered by exactly one surviving track of `list`. No cell of the
+/// lists it is called with is removed (chains before 5-2.c, pieces: runs of kept cells), so a
+/// track covers all its rows: the coverage is the prefix sum of +1 at each track's first row
+/// and -1 after its last.
+void mark_unique(std::span<const PlaneTrack> list, std::uint32_t n_rows, PlaneScratch& s,
+                 std::span<PlaneRow> rows, std::uint8_t bit) noexcept {
+  std::int32_t* delta = s.coverage_delta.data();
+  for (std::uint32_t i = 0; i <= n_rows; ++i) delta[i] = 0;
   for (const PlaneTrack& t : list) {
     if (t.removed) continue;
-    for (std::uint32_t q = 0; q < t.count; ++q) {
-      if (!cells[t.cell_offset + q].removed) ++s.coverage[t.first_row + q];
-    }
+    ++delta[t.first_row];
+    --delta[t.first_row + t.count];
   }
+  std::int32_t coverage = 0;
   for (std::uint32_t i = 0; i < n_rows; ++i) {
-    if (s.coverage[i] == 1) rows[i].marks |= bit;
+    coverage += delta[i];
+    if (coverage == 1) rows[i].marks |= bit;
   }
 }
 
@@ -512,14 +516,15 @@ void consistent(const DisparityPlane& p, PlaneScratch& s, const PlaneParams& prm
 }  // namespace
 
 Result<PlaneStats> process_disparity_plane(const DisparityPlane& plane, const PlaneParams& prm,
-                                           PlaneScratch& s, std::span<PlaneRow> rows) noexcept {
+                                           PlaneScratch& s, std::span<PlaneRow> rows,
+                                           PlaneCheck check) noexcept {
   if (plane.rows > kMaxContourLength || plane.disparities > kMaxDisparities ||
       plane.disparities == 0 || plane.offsets.size() < static_cast<std::size_t>(plane.rows) + 1 ||
       plane.horizontal.size() < plane.rows || rows.size() < plane.rows ||
       plane.offsets[plane.rows] > plane.cells.size()) {
     return std::unexpected(Error::invalid_argument);
   }
-  for (std::uint32_t i = 0; i < plane.rows; ++i) {
+  for (std::uint32_t i = 0; check == PlaneCheck::all && i < plane.rows; ++i) {
     const std::uint32_t a = plane.offsets[i];
     const std::uint32_t b = plane.offsets[i + 1];
     if (a > b) return std::unexpected(Error::invalid_argument);
@@ -551,21 +556,21 @@ Result<PlaneStats> process_disparity_plane(const DisparityPlane& plane, const Pl
   follow(plane, jump, s, st);                         // 5-1
   extend(plane, prm.horizontal_extension_px, s, st);  // 5-2.a
   flatten(s, st);
-  mark_unique(s.chains.items(), s.chain_cells.items(), plane.rows, s, rows, stage_mark::extension);
+  mark_unique(s.chains.items(), plane.rows, s, rows, stage_mark::extension);
   for (PlaneTrack& c : s.chains.items()) {  // 5-2.b
     if (c.matched_count < prm.figural_continuity_length) {
       c.removed = true;
       ++st.removed_figural;
     }
   }
-  mark_unique(s.chains.items(), s.chain_cells.items(), plane.rows, s, rows, stage_mark::figural);
+  mark_unique(s.chains.items(), plane.rows, s, rows, stage_mark::figural);
   for (PlaneTrack& c : s.chains.items()) {  // 5-2.c
     if (!c.removed) {
       disparity_gradient(c, s.chain_cells.items().data() + c.cell_offset, prm, s, st);
     }
   }
   make_pieces(s, prm, st);  // 5-2.c recheck
-  mark_unique(s.pieces.items(), s.chain_cells.items(), plane.rows, s, rows, stage_mark::gradient);
+  mark_unique(s.pieces.items(), plane.rows, s, rows, stage_mark::gradient);
   subsume(s, prm, st);                  // 5-3.a
   consistent(plane, s, prm, rows, st);  // 5-3.b
   return st;

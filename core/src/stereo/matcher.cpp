@@ -396,26 +396,22 @@ std::uint32_t recheck_figural(std::span<const EdgePoint> pts, std::span<float> d
 /// disparities lie within `gate_px` of its own (on a straight piece of the disparity-space
 /// contour, 5-2.c, the mean of a centred window is the line's value at the point; the mean
 /// averages out the positional noise of single crossings). Horizontal points keep their
-/// interpolated values. `scratch` and `measured` hold at least pts.size() values each.
+/// interpolated values. `measured` holds at least pts.size() values.
 void smooth_along_contour(std::span<const EdgePoint> pts, std::span<float> d, int radius,
-                          float gate_px, std::span<float> scratch,
-                          std::span<float> measured) noexcept {
+                          float gate_px, std::span<float> measured) noexcept {
   const auto n = static_cast<int>(pts.size());
   // The measured disparities, NaN elsewhere (no gate admits a NaN): the window loop below has
   // no branches. Adding 0 to the sums leaves them unchanged (they are never -0), so they are
-  // the same as summing only the admitted values.
+  // the same as summing only the admitted values. The window reads only `measured`, so the
+  // results go straight to d.
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (int q = 0; q < n; ++q) {
     const auto uq = static_cast<std::size_t>(q);
     measured[uq] = d[uq] != kNoDisparity && pts[uq].sign != EdgeSign::horizontal ? d[uq] : nan;
   }
   for (int q = 0; q < n; ++q) {
-    const auto uq = static_cast<std::size_t>(q);
-    const float dq = measured[uq];
-    if (std::isnan(dq)) {
-      scratch[uq] = d[uq];
-      continue;
-    }
+    const float dq = measured[static_cast<std::size_t>(q)];
+    if (std::isnan(dq)) continue;
     float sum = 0.0f;
     float count = 0.0f;
     const int hi = std::min(q + radius, n - 1);
@@ -425,9 +421,8 @@ void smooth_along_contour(std::span<const EdgePoint> pts, std::span<float> d, in
       sum += ok ? v : 0.0f;
       count += ok ? 1.0f : 0.0f;
     }
-    scratch[uq] = sum / count;
+    d[static_cast<std::size_t>(q)] = sum / count;
   }
-  for (std::size_t q = 0; q < pts.size(); ++q) d[q] = scratch[q];
 }
 
 /// Reported disparity (MatchedEdgel convention) of a precise plane value.
@@ -570,7 +565,8 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
       const DisparityPlane plane{ws.plane_cells, ws.plane_offsets.first(pts.size() + 1),
                                  static_cast<std::uint32_t>(pts.size()), d_count,
                                  ws.horizontal.first(pts.size())};
-      auto ps = process_disparity_plane(plane, cx.plane, *ws.plane_scratch, ws.rows);
+      auto ps = process_disparity_plane(plane, cx.plane, *ws.plane_scratch, ws.rows,
+                                        PlaneCheck::sizes);  // build_plane: ascending, in range
       if (!ps) return std::unexpected(ps.error());
       add_plane_stats(ss.plane, *ps);
 
@@ -684,7 +680,7 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
       if (match_.disparity_smoothing_points > 0) {
         smooth_along_contour(cp, cd, static_cast<int>(match_.disparity_smoothing_points),
                              match_.plane.consistent_disparity_tolerance_px,
-                             ws.plane_scratch->near_distance, ws.plane_scratch->unique_disparity);
+                             ws.plane_scratch->unique_disparity);
       }
     }
     for (std::size_t i = 0; i < all.size(); ++i) {

@@ -150,6 +150,7 @@ struct PlaneScratch {
   FixedVector<PlaneCell, kMaxPlaneCells> track_cells;
   FixedVector<PlaneCell, kMaxPlaneCells> chain_cells;
   std::array<std::uint16_t, kMaxContourLength> coverage{};
+  std::array<std::int32_t, kMaxContourLength + 1> coverage_delta{};  ///< Track starts - ends.
   std::array<float, kMaxContourLength> unique_disparity{};
   std::array<std::uint32_t, kMaxContourLength> segment_stack{};
   std::array<std::uint32_t, kMaxContourLength> breakpoints{};
@@ -161,6 +162,11 @@ struct PlaneScratch {
   std::array<PlaneCell, kMaxContourLength> near_cell{};
 };
 
+/// How much of a plane process_disparity_plane checks: `all` (sizes, parameters, and every row's
+/// columns ascending and in range), or `sizes` (not the rows: for a caller whose planes are
+/// valid by construction, the matcher; a row out of order or range is then not detected).
+enum class PlaneCheck : std::uint8_t { all, sizes };
+
 /// Runs thesis steps 5-1 (contour following with thinning biased to least disparity
 /// variation), 5-2.a-c (horizontal segment extension, figural continuity, disparity gradient
 /// on split-and-merge line approximations, figural recheck) and 5-3.a-b (contour subsumption,
@@ -168,10 +174,9 @@ struct PlaneScratch {
 /// Work is proportional to the plane's nonzero cells, not to its area.
 /// Errors: invalid_argument when the plane exceeds kMaxContourLength x kMaxDisparities, its
 /// spans are too short, its rows are not strictly ascending in column or a column is out of
-/// range, or `rows` is shorter than plane.rows.
-[[nodiscard]] Result<PlaneStats> process_disparity_plane(const DisparityPlane& plane,
-                                                         const PlaneParams& params,
-                                                         PlaneScratch& scratch,
-                                                         std::span<PlaneRow> rows) noexcept;
+/// range (with PlaneCheck::all), or `rows` is shorter than plane.rows.
+[[nodiscard]] Result<PlaneStats> process_disparity_plane(
+    const DisparityPlane& plane, const PlaneParams& params, PlaneScratch& scratch,
+    std::span<PlaneRow> rows, PlaneCheck check = PlaneCheck::all) noexcept;
 
 }  // namespace marvel::core::stereo
