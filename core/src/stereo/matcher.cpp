@@ -305,12 +305,21 @@ std::uint32_t build_plane(const ChannelContext& cx, std::span<const EdgePoint> p
     const int x_lo = std::max(0, base - k_hi);
     const int x_hi = std::min(cx.width - 1, base - k_lo);
     // Right x descending = column ascending.
-    for (int w = x_lo <= x_hi ? x_hi / 64 : -1; w >= 0 && w >= x_lo / 64; --w) {
+    if (x_lo > x_hi) {
+      ws.plane_offsets[i + 1] = n;
+      continue;
+    }
+    const int w_hi = x_hi / 64;  // x_lo >= 0: plain divisions and remainders
+    const int w_lo = x_lo / 64;
+    const std::uint64_t mask_hi =
+        x_hi % 64 == 63 ? ~std::uint64_t{0} : (std::uint64_t{2} << (x_hi % 64)) - 1;
+    const std::uint64_t mask_lo = ~std::uint64_t{0} << (x_lo % 64);
+    for (int w = w_hi; w >= w_lo; --w) {
       const std::uint64_t on = on_row ? on_bits[w] : 0;
       const std::uint64_t near = near_bits[w];
       std::uint64_t any = on | near;
-      if (w == x_hi / 64 && x_hi % 64 != 63) any &= (std::uint64_t{2} << (x_hi % 64)) - 1;
-      if (w == x_lo / 64) any &= ~std::uint64_t{0} << (x_lo % 64);
+      if (w == w_hi) any &= mask_hi;
+      if (w == w_lo) any &= mask_lo;
       while (any != 0) {
         const int bit = 63 - std::countl_zero(any);
         any &= ~(std::uint64_t{1} << bit);

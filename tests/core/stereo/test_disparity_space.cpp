@@ -35,7 +35,7 @@ struct TestPlane {
   }
   std::vector<PlaneEntry> entries;
   std::vector<std::uint32_t> offsets;
-  PlaneStats run(const PlaneParams& p = {}) {
+  PlaneStats run(const PlaneParams& p = {}, PlaneCheck check = PlaneCheck::all) {
     entries.clear();
     offsets.assign(1, 0);
     for (std::uint32_t i = 0; i < rows; ++i) {
@@ -47,7 +47,7 @@ struct TestPlane {
       offsets.push_back(static_cast<std::uint32_t>(entries.size()));
     }
     const DisparityPlane plane{entries, offsets, rows, cols, horizontal};
-    auto st = process_disparity_plane(plane, p, *scratch, out);
+    auto st = process_disparity_plane(plane, p, *scratch, out, check);
     REQUIRE(st.has_value());
     return *st;
   }
@@ -288,4 +288,48 @@ TEST_CASE("plane processing refuses planes beyond its capacity or out of order")
   cells[1].column = 2;
   const DisparityPlane fine{cells, offsets, 2, 4, horiz};
   REQUIRE(process_disparity_plane(fine, {}, *scratch, rows).has_value());
+}
+
+TEST_CASE("checking only the sizes gives the full check's results on a valid plane") {
+  TestPlane p(60, 40);
+  p.line(0, 29, 7, 9);
+  p.line(10, 50, 20, 24);
+  p.line(35, 59, 12, 30);  // steep: the gradient check removes pieces of it
+  p.horizontal[31] = 1;
+  p.horizontal[32] = 1;
+  for (std::uint32_t k = 0; k < 40; ++k) p.cells[31 * 40 + k] = p.cells[32 * 40 + k] = 0;
+  const PlaneStats full = p.run();
+  const std::vector<PlaneRow> expected = p.out;
+  const PlaneStats sizes = p.run({}, PlaneCheck::sizes);
+  REQUIRE(full.tracks > 1u);
+  CHECK(sizes.candidates == full.candidates);
+  CHECK(sizes.cells == full.cells);
+  CHECK(sizes.tracks == full.tracks);
+  CHECK(sizes.removed_gradient == full.removed_gradient);
+  CHECK(sizes.removed_subsumed == full.removed_subsumed);
+  CHECK(sizes.left_ambiguous == full.left_ambiguous);
+  std::uint32_t matched = 0;
+  for (std::uint32_t i = 0; i < p.rows; ++i) {
+    const PlaneRow& a = expected[i];
+    const PlaneRow& b = p.out[i];
+    REQUIRE(a.state == b.state);
+    REQUIRE(a.marks == b.marks);
+    REQUIRE(a.disparity == b.disparity);
+    REQUIRE(a.value == b.value);
+    REQUIRE(a.candidate_count == b.candidate_count);
+    matched += a.state == RowState::matched ? 1u : 0u;
+  }
+  REQUIRE(matched > 20u);
+  // The sizes are still checked.
+  std::vector<PlaneEntry> cells(4);
+  std::vector<std::uint32_t> offsets(3, 0);
+  std::vector<std::uint8_t> horiz(2);
+  std::vector<PlaneRow> rows(2);
+  const DisparityPlane too_wide{cells, offsets, 2, kMaxDisparities + 1, horiz};
+  REQUIRE(process_disparity_plane(too_wide, {}, *p.scratch, rows, PlaneCheck::sizes).error() ==
+          Error::invalid_argument);
+  offsets[2] = 5;
+  const DisparityPlane short_cells{cells, offsets, 2, 4, horiz};
+  REQUIRE(process_disparity_plane(short_cells, {}, *p.scratch, rows, PlaneCheck::sizes).error() ==
+          Error::invalid_argument);
 }
