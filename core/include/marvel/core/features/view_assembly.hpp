@@ -104,15 +104,18 @@ enum class RotationSource : std::uint8_t {
 struct ViewRotation {
   double rotation_deg = 0.0;  ///< Counter-clockwise from the previous view to this one.
   /// False when the rotation is the odometry's (measure_view_rotation_or_odometry: too few
-  /// edges agreed); `why` then says what failed.
+  /// edges agreed and the profiles, when given, did not measure either); `why` then says what
+  /// failed last.
   bool measured = true;
   RotationSource source = RotationSource::edges;
   Error why = Error::not_found;
   std::uint32_t matched_edges = 0;  ///< Pairs on the chosen interval chain used for the estimate.
   std::uint32_t overlap_edges = 0;  ///< min(previous, current) edges with any candidate partner.
-  double confidence = 0.0;          ///< matched_edges / overlap_edges, in [0, 1].
-  double residual_rms_deg = 0.0;    ///< RMS of the matched pairs' offsets about rotation_deg.
-  std::uint32_t candidates = 0;     ///< Candidate pairs the dynamic programme considered.
+  /// Edges: matched_edges / overlap_edges; profiles: profile_correlation; in [0, 1].
+  double confidence = 0.0;
+  double residual_rms_deg = 0.0;  ///< Edges: RMS of the matched pairs' offsets about rotation_deg.
+  /// Edges: candidate pairs the dynamic programme considered; profiles: shifts tried.
+  std::uint32_t candidates = 0;
   std::uint32_t candidates_dropped = 0;  ///< Candidates beyond the workspace capacity.
   std::uint32_t edges_dropped = 0;       ///< Input edges beyond the workspace capacity (ignored).
   std::uint32_t edges_invalid = 0;       ///< Non-finite columns (ignored).
