@@ -276,10 +276,11 @@ TEST_CASE("robot turning in place: every step of the 18-view sequences within th
   REQUIRE(total.steps == static_cast<std::size_t>(visits) * 5u * 17u);
   // Issue goal: the rotation used within 0.5 deg of the truth (median) and 1.5 deg (max).
   // Achieved on visit 1 (the pipeline test's 85 steps): 60 steps from the edges (max 0.142
-  // deg), 20 from the profiles (max 0.036 deg), 5 not measured (a bare wall filling both
-  // views, or one view; their odometry errs by up to 1.492 deg), all steps median 0.014 and max
-  // 1.492 deg. Visits 1-6 (DIAG_VISITS=6): 31 of 510 not measured, measured max 0.160 deg, all
-  // steps max 1.727 deg (the odometry of a step along a bare wall).
+  // deg), 20 from the profiles (max 0.036 deg), 5 not measured (four corridor steps along a
+  // bare wall, one room 913 step whose profiles correlate 0.37, under min_correlation; their
+  // odometry errs by up to 1.492 deg), all steps median 0.014 and max 1.492 deg. Visits 1-6
+  // (DIAG_VISITS=6): 31 of 510 not measured, measured max 0.160 deg, all steps max 1.727 deg
+  // (the odometry of a step along a bare wall).
   CHECK(median(total.all) <= 0.5);
   CHECK(max_of(total.edges) <= 0.5);
   CHECK(max_of(total.profiles) <= 0.5);
