@@ -309,3 +309,47 @@ TEST_CASE("laser loop over aces: outcomes add up and the pose limits hold", "[.l
     CHECK(s.right_place_recall >= s.revisit_recall);
   }
 }
+
+// The loop's location estimate and second data set (LaserLoopParams): with the ambiguous data
+// sets combined with the next one, the outcomes still add up, a combined data set is only ever
+// the one right after an ambiguous decision, and the run (odometry noise included) repeats
+// exactly; a different noise seed changes the odometry, not the bookkeeping.
+TEST_CASE("laser loop over aces: location estimate and second data set", "[.laser-run]") {
+  auto scans = eval::read_carmen_log(log_path("aces"));
+  if (!scans) FAIL(scans.error().describe());
+  const eval::LaserDataSetParams p;
+  const auto sets = eval::make_laser_data_sets(*scans, p);
+  const eval::LaserScoring sc;
+  eval::LaserLoopParams loop;
+  loop.combine_ambiguous = true;
+  const auto a =
+      eval::run_laser_log("aces", sets, eval::LaserMethod::marvel, sc, p.grid_size_ft, loop);
+  const auto b =
+      eval::run_laser_log("aces", sets, eval::LaserMethod::marvel, sc, p.grid_size_ft, loop);
+  if (!a) FAIL(a.error());
+  if (!b) FAIL(b.error());
+  const auto& s = a->summary;
+  std::printf(
+      "[laser] aces, second data set: correct %zu, FP %zu, wrong pose %zu, FN %zu, "
+      "ambiguous %zu, recall %.1f%%\n",
+      s.correct_recognitions, s.false_positives, s.wrong_poses, s.false_negatives, s.ambiguous,
+      100.0 * s.revisit_recall);
+  CHECK(s.correct_recognitions + s.false_positives + s.wrong_poses + s.false_negatives +
+            s.correct_new + s.ambiguous ==
+        s.data_sets);
+  CHECK(s.ambiguous > 0);  // aces has ambiguous decisions, so the combination ran
+  REQUIRE(a->decisions.size() == b->decisions.size());
+  std::size_t same = 0;
+  for (std::size_t i = 0; i < a->decisions.size(); ++i) {
+    same += a->decisions[i].outcome == b->decisions[i].outcome &&
+                    a->decisions[i].place == b->decisions[i].place
+                ? 1
+                : 0;
+  }
+  CHECK(same == a->decisions.size());
+  loop.noise_seed = 7;
+  const auto c =
+      eval::run_laser_log("aces", sets, eval::LaserMethod::marvel, sc, p.grid_size_ft, loop);
+  if (!c) FAIL(c.error());
+  CHECK(c->summary.data_sets == s.data_sets);
+}

@@ -6,9 +6,12 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <optional>
+#include <random>
 #include <unordered_map>
 
 #include "marvel/core/arena.hpp"
+#include "marvel/core/recognition/database.hpp"
 
 namespace marvel::eval {
 
@@ -84,7 +87,8 @@ LaserOutcome score_recognition(double overlap, const core::PoseDifference& error
 std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
                                                    const std::vector<LaserDataSet>& sets,
                                                    LaserMethod method, const LaserScoring& scoring,
-                                                   double grid_size_ft) {
+                                                   double grid_size_ft,
+                                                   const LaserLoopParams& loop) {
   auto arena = std::make_unique<Arena>();
   core::pipeline::PlaceParams params;
   params.recognition.grid_size_ft = grid_size_ft;
@@ -108,6 +112,7 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
     params.recognition.line_alignments = false;
     params.identity_seed = true;
   }
+  params.lost_after_ambiguous = loop.lost_after_ambiguous;
   core::pipeline::PlaceRecogniser places(*arena, params);
 
   LaserRun run;
@@ -133,8 +138,63 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
   std::size_t recognised_revisits = 0;
   std::size_t recognised_loose = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  for (const LaserDataSet& d : sets) {
-    if (d.points.empty()) continue;
+  core::Transform2 estimate{};
+  std::unordered_map<std::uint32_t, core::Transform2> frame_estimate;
+  std::optional<core::Transform2> previous_frame;
+  std::mt19937 rng(loop.noise_seed);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  // 10.2: an ambiguous data set is kept and combined with the next one (the odometry between
+  // them) for a second recognition attempt.
+  std::vector<core::features::DataPoint> pending;
+  std::vector<core::features::DataPoint> combine_storage(4096);
+  LaserDataSet combined_set;
+  for (const LaserDataSet& d_in : sets) {
+    if (d_in.points.empty()) continue;
+    core::Transform2 step{};
+    {
+      const core::Transform2 f = marvel_frame_in_world(d_in.pose);
+      if (previous_frame) {
+        core::Transform2 rel = core::compose(core::inverse(*previous_frame), f);
+        const double dist_m = std::hypot(rel.x_ft, rel.y_ft) * kMPerFt;
+        const double sigma_ft = loop.odometry_noise_fraction * dist_m / kMPerFt;
+        rel.x_ft += sigma_ft * unit(rng);
+        rel.y_ft += sigma_ft * unit(rng);
+        rel.theta_rad +=
+            loop.odometry_noise_deg_per_m * dist_m * std::numbers::pi / 180 * unit(rng);
+        estimate = core::compose(estimate, rel);
+        step = rel;
+      }
+      previous_frame = f;
+    }
+    bool combined = false;
+    if (loop.combine_ambiguous && !pending.empty()) {
+      core::Bounded<core::features::DataPoint> out{
+          std::span<core::features::DataPoint>(combine_storage)};
+      auto c = core::recognition::combine_data_sets(d_in.points, pending, core::inverse(step),
+                                                    grid_size_ft, out);
+      if (c) {
+        combined_set = d_in;
+        combined_set.points.assign(out.items().begin(), out.items().end());
+        combined = true;
+      }
+    }
+    pending.clear();
+    const LaserDataSet& d = combined ? combined_set : d_in;
+    // Lost (after an ambiguous decision): the location estimate names the current place, the
+    // model whose frame lies nearest the odometry's estimate (Ch. 6: its neighbours first).
+    if (loop.locate_when_lost && !places.current_place()) {
+      double best_ft = loop.locate_radius_m / kMPerFt;
+      std::optional<core::model::ModelId> nearest;
+      for (const auto& [id, frame] : frame_estimate) {
+        const core::Transform2 in_model = core::compose(core::inverse(frame), estimate);
+        const double dist_ft = std::hypot(in_model.x_ft, in_model.y_ft);
+        if (dist_ft < best_ft || (dist_ft == best_ft && nearest && id < *nearest)) {
+          best_ft = dist_ft;
+          nearest = id;
+        }
+      }
+      if (nearest) places.set_current_place(nearest);
+    }
     points += d.points.size();
     // Truth: the data set's points in the world, and their overlap with every model now.
     const core::Transform2 data_frame = marvel_frame_in_world(d.pose);
@@ -182,6 +242,7 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
     bool revisit = false;
     for (const auto& rec : places.database().models()) {
       const Overlap o = overlap_with(rec);
+
       overlap[rec.id] = o;
       ld.best_overlap = std::max(ld.best_overlap, o.data);
       ld.loose_revisit = ld.loose_revisit || o.data >= scoring.loose_revisit_overlap;
@@ -209,6 +270,8 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
     }
     switch (pd.verdict) {
       case core::pipeline::PlaceVerdict::recognised: {
+        if (frame_estimate.count(pd.place))
+          estimate = core::compose(frame_estimate[pd.place], pd.pose);
         ld.chosen_overlap = overlap.count(pd.place) ? overlap[pd.place].data : 0.0;
         const core::PoseDifference e =
             core::pose_difference(pd.pose, true_transform(d.pose, models.at(pd.place).frame));
@@ -228,10 +291,12 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
       }
       case core::pipeline::PlaceVerdict::new_place:
         models[pd.place].frame = d.pose;
+        frame_estimate[pd.place] = estimate;
         ld.outcome = revisit ? LaserOutcome::false_negative : LaserOutcome::correct_new;
         ++(revisit ? run.summary.false_negatives : run.summary.correct_new);
         break;
       case core::pipeline::PlaceVerdict::ambiguous:
+        if (!combined) pending = d_in.points;
         ld.outcome = LaserOutcome::ambiguous;
         ++run.summary.ambiguous;
         break;

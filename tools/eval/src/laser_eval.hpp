@@ -40,6 +40,28 @@ struct LaserScoring {
   double wrong_pose_heading_deg = 15.0;
 };
 
+/// The loop around recognition (thesis Ch. 6, 10.1-10.2): a location estimate kept with the
+/// odometry between data sets, and ambiguous data sets combined with the next one. The logs
+/// carry only corrected poses (their ODOM lines are corrected too), so the odometry is the
+/// corrected motion between consecutive data sets with deterministic noise added.
+struct LaserLoopParams {
+  double odometry_noise_fraction = 0.05;  ///< Translation noise (sigma), per metre travelled.
+  double odometry_noise_deg_per_m = 1.0;  ///< Heading noise (sigma, deg), per metre travelled.
+  std::uint32_t noise_seed = 1;
+  /// 10.2: an ambiguous data set is combined (recognition::combine_data_sets, the odometry
+  /// between them) with the next data set, which is then recognised as one. Off: with only
+  /// the line-pair alignments the combined data sets lose recall and add false positives on
+  /// freiburg-079 (docs/recognition.md, "Location estimate").
+  bool combine_ambiguous = false;
+  /// Whether an ambiguous decision leaves the recogniser lost (every model tried next).
+  bool lost_after_ambiguous = true;
+  /// When lost, the current place is the model whose frame (placed where the estimate was when
+  /// the model was created, re-anchored at each recognition) lies nearest the estimate, within
+  /// locate_radius_m: its map neighbours are tried first (Ch. 6).
+  bool locate_when_lost = true;
+  double locate_radius_m = 8.0;
+};
+
 /// Which recognition method ran.
 enum class LaserMethod : std::uint8_t {
   marvel,    ///< Line-pair initial alignments, then the least-squares refinement (Ch. 5).
@@ -114,6 +136,6 @@ struct LaserRun {
 /// a model; update on success) over the data sets in time order and scores every decision.
 [[nodiscard]] std::expected<LaserRun, std::string> run_laser_log(
     const std::string& log_name, const std::vector<LaserDataSet>& sets, LaserMethod method,
-    const LaserScoring& scoring, double grid_size_ft);
+    const LaserScoring& scoring, double grid_size_ft, const LaserLoopParams& loop = {});
 
 }  // namespace marvel::eval
