@@ -285,6 +285,7 @@ std::uint32_t build_plane(const ChannelContext& cx, std::span<const EdgePoint> p
     const std::uint64_t* on_bits =
         on_row ? ws.right_bits.data() + static_cast<std::size_t>(r) * row_stride + sign_words
                : nullptr;
+    const float* sub_on = on_row ? cx.right->subpixel_dx.row(r).data() : nullptr;
     const std::uint64_t* near_bits =
         ws.near_bits.data() + static_cast<std::size_t>(r + kMaxVerticalTolerance) * row_stride +
         sign_words;
@@ -339,7 +340,8 @@ std::uint32_t build_plane(const ChannelContext& cx, std::span<const EdgePoint> p
             if ((row_bits[w] >> bit) & 1u) break;
           }
         }
-        const float xs = static_cast<float>(x) + cx.right->subpixel_dx(x, yr);
+        const float* sub = yr == r ? sub_on : cx.right->subpixel_dx.row(yr).data();
+        const float xs = static_cast<float>(x) + sub[x];
         if (n >= cap) {
           ++dropped;
           continue;
@@ -558,6 +560,7 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
     const SupportGrid* window = cx.use_coarse && match_.coarse_search_window ? &around : nullptr;
 
     // Steps 3-5: every left contour's disparity-space plane over the whole disparity range.
+    std::array<std::uint32_t, 256> mark_counts{};  // points by stage_mark byte
     for (std::size_t k = 0; k < contours.size(); ++k) {
       const EdgeContour& contour = contours[k];
       const std::span<const EdgePoint> pts =
@@ -618,16 +621,21 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
           rejected = true;
           ++ss.coarse_rejected;
         }
-        if (mark & stage_mark::matched) ++ss.after_matching;
-        if (mark & stage_mark::extension) ++ss.after_extension;
-        if (mark & stage_mark::figural) ++ss.after_figural;
-        if (mark & stage_mark::gradient) ++ss.after_gradient;
-        if (mark & stage_mark::subsumption) ++ss.after_subsumption;
-        if (mark & stage_mark::consistent) ++ss.after_consistency;
+        ++mark_counts[mark];
         if (matched) disparities[index] = d;
         if (rejected && match_.final_figural_recheck) disparities[index] = kRejectedDisparity;
         marks[index] = mark;
       }
+    }
+    // The points with exactly one match after each stage (Figs. 3-11..3-16).
+    for (std::size_t m = 0; m < mark_counts.size(); ++m) {
+      const std::uint32_t c = mark_counts[m];
+      ss.after_matching += (m & stage_mark::matched) != 0 ? c : 0u;
+      ss.after_extension += (m & stage_mark::extension) != 0 ? c : 0u;
+      ss.after_figural += (m & stage_mark::figural) != 0 ? c : 0u;
+      ss.after_gradient += (m & stage_mark::gradient) != 0 ? c : 0u;
+      ss.after_subsumption += (m & stage_mark::subsumption) != 0 ? c : 0u;
+      ss.after_consistency += (m & stage_mark::consistent) != 0 ? c : 0u;
     }
     // Uniqueness: a right crossing claimed by several left points of the channel (on its
     // epipolar row) is a match of none of them.
