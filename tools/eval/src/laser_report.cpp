@@ -118,7 +118,14 @@ void add_laser_sections(HtmlReport& report, const std::vector<LaserLogResult>& l
       " squares with most endpoints are kept (thinning to the size of a stereo data set). The "
       "online loop then takes the data sets in time order: recognise against the current place and "
       "its neighbours in the topological map (every model when none passes), update the model on "
-      "success, else create a new model.");
+      "success, else create a new model. A location estimate follows the odometry between data "
+      "sets (the corrected motion with noise of " +
+      fixed(100 * LaserLoopParams{}.odometry_noise_fraction, 0) + "% of the distance and " +
+      fixed(LaserLoopParams{}.odometry_noise_deg_per_m, 1) +
+      " deg per metre: the logs carry no raw odometry) and is re-anchored at every recognition; "
+      "after an ambiguous decision the model nearest the estimate (within " +
+      fixed(LaserLoopParams{}.locate_radius_m, 0) +
+      " m) is taken as the current place, so its neighbours are tried first.");
   report.paragraph(
       "Scoring uses the logs' corrected poses as truth. The overlap of a data set with a model is "
       "the "
