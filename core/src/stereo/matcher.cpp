@@ -285,7 +285,6 @@ std::uint32_t build_plane(const ChannelContext& cx, std::span<const EdgePoint> p
     const std::uint64_t* on_bits =
         on_row ? ws.right_bits.data() + static_cast<std::size_t>(r) * row_stride + sign_words
                : nullptr;
-    const float* sub_on = on_row ? cx.right->subpixel_dx.row(r).data() : nullptr;
     const std::uint64_t* near_bits =
         ws.near_bits.data() + static_cast<std::size_t>(r + kMaxVerticalTolerance) * row_stride +
         sign_words;
@@ -340,8 +339,7 @@ std::uint32_t build_plane(const ChannelContext& cx, std::span<const EdgePoint> p
             if ((row_bits[w] >> bit) & 1u) break;
           }
         }
-        const float* sub = yr == r ? sub_on : cx.right->subpixel_dx.row(yr).data();
-        const float xs = static_cast<float>(x) + sub[x];
+        const float xs = static_cast<float>(x) + cx.right->subpixel_dx(x, yr);
         if (n >= cap) {
           ++dropped;
           continue;
