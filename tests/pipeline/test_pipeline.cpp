@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -367,12 +368,10 @@ TEST_CASE("turntable visits of rooms 913-915: disparity, vertical-edge and floor
   }
 
   REQUIRE(disparity.scored > 200000u);
-  // Issue goal: >= 97% of scored edgels within 1 px; achieved today: 90.64% (bad-2.0 5.61%).
-  // Not a convention mismatch: the median signed error is -0.001 px; the gap is a tail of gross
-  // errors on the tiled floor, at interpolated horizontal sections and near occlusions (see
-  // docs/pipeline-accuracy.md).
-  CHECK(within_1 >= 0.905);
-  CHECK(within_2 >= 0.94);
+  // Issue goal: >= 97% of scored edgels within 1 px; achieved: 97.81% (bad-2.0 1.11%), see
+  // docs/pipeline-accuracy.md and docs/tools/marvel-stereo.md for each matcher step's share.
+  CHECK(within_1 >= 0.975);
+  CHECK(within_2 >= 0.985);
   CHECK(std::fabs(median(disparity.signed_errors)) < 0.05);
   CHECK(std::fabs(mean_signed) < 0.3);
   // Issue goal: >= 95% of vertical edges with the GT depth inside their Table 2.1 (+-1 px)
@@ -396,6 +395,8 @@ namespace {
 struct TurnSequence {
   std::string name;
   std::vector<std::vector<core::features::ImageEdge>> image_edges;
+  /// Per view the zero-crossing profile of the left image (all filter scales).
+  std::vector<std::unique_ptr<core::features::ViewProfile>> profiles;
   std::vector<double> truth;
   std::vector<double> odometry;
 };
@@ -432,6 +433,15 @@ TurnSequence render_turn(const char* room, int visit, const core::StereoRig& rig
                 .has_value());
     t.image_edges.emplace_back(a.features.current_image_edges.begin(),
                                a.features.current_image_edges.end());
+    auto profile = std::make_unique<core::features::ViewProfile>();
+    const core::features::ProfileParams pp;
+    REQUIRE(
+        core::features::build_view_profile(a.stereo.left_points(0), rig, pp, *profile).has_value());
+    for (std::size_t scale = 1; scale < ms->scales; ++scale) {
+      REQUIRE(core::features::add_to_view_profile(a.stereo.left_points(scale), rig, pp, *profile)
+                  .has_value());
+    }
+    t.profiles.push_back(std::move(profile));
     if (k == 0) continue;
     t.truth.push_back(plan.views[k].true_deg - plan.views[k - 1].true_deg);
     t.odometry.push_back(plan.views[k].reported_deg - plan.views[k - 1].reported_deg);
@@ -445,6 +455,7 @@ struct TurnOutcome {
   std::vector<double> odometry_errors;
   std::size_t steps = 0;
   std::size_t not_measured = 0;
+  std::size_t from_profiles = 0;  ///< Measured steps whose rotation came from the profiles.
   std::size_t edges = 0;
   std::size_t views = 0;
   std::size_t matched_edges = 0;
@@ -461,8 +472,9 @@ void evaluate_turn(const TurnSequence& t, const core::StereoRig& rig,
     ++o.steps;
     o.odometry_errors.push_back(std::fabs(t.odometry[s] - t.truth[s]));
     const core::features::ViewRotation rot = core::features::measure_view_rotation_or_odometry(
-        t.image_edges[s], t.image_edges[s + 1], rig, t.odometry[s], params,
-        a.features.interval_match_scratch());
+        t.image_edges[s], t.image_edges[s + 1], t.profiles[s].get(), t.profiles[s + 1].get(), rig,
+        t.odometry[s], params, a.features.interval_match_scratch());
+    if (rot.source == core::features::RotationSource::profiles) ++o.from_profiles;
     o.fallback_errors.push_back(std::fabs(rot.rotation_deg - t.truth[s]));
     if (!rot.measured) {
       ++o.not_measured;
@@ -521,21 +533,24 @@ TEST_CASE("robot turning in place: view-to-view rotation from the left images' v
     evaluate_turn(t, rig, params, all);
   }
   std::printf(
-      "[pipeline] 4. robot turn, all: %zu of %zu steps measured; measured |error| median %.3f, "
-      "max %.3f deg; with the odometry fallback median %.3f, max %.3f deg; odometry alone median "
-      "%.3f, max %.3f deg\n",
-      all.steps - all.not_measured, all.steps, median(all.errors), max_of(all.errors),
-      median(all.fallback_errors), max_of(all.fallback_errors), median(all.odometry_errors),
-      max_of(all.odometry_errors));
+      "[pipeline] 4. robot turn, all: %zu of %zu steps measured (%zu from the zero-crossing "
+      "profiles); measured |error| median %.3f, max %.3f deg; with the odometry fallback median "
+      "%.3f, max %.3f deg; odometry alone median %.3f, max %.3f deg\n",
+      all.steps - all.not_measured, all.steps, all.from_profiles, median(all.errors),
+      max_of(all.errors), median(all.fallback_errors), max_of(all.fallback_errors),
+      median(all.odometry_errors), max_of(all.odometry_errors));
   // Issue goal: measured rotation within 0.5 deg of the truth (median) and 1.5 deg (max).
-  // Achieved: median 0.013, max 0.197 deg on the 62 of 85 steps that are measured; the others
-  // look at bare walls or down the corridor (0-8 long vertical edges in the overlap) and keep
-  // the odometry (reported as not measured), which alone errs by up to 2.0 deg.
+  // Achieved: 80 of 85 steps measured (60 from the vertical edges, 20 from the zero-crossing
+  // profiles), median 0.014, max 0.142 deg; the other 5 (four corridor steps along a bare wall,
+  // and one room 913 step whose profiles correlate 0.37, under the 0.55 that views which do not
+  // overlap never reach) keep the odometry (reported as not measured), which errs there by up
+  // to 1.49 deg; over all 85 steps median 0.014, max 1.49 deg.
   REQUIRE(all.steps == 5u * 17u);
-  CHECK(all.steps - all.not_measured >= 55u);
+  CHECK(all.steps - all.not_measured >= 78u);
   CHECK(median(all.errors) <= 0.5);
-  CHECK(max_of(all.errors) <= 1.5);
+  CHECK(max_of(all.errors) <= 0.5);
   CHECK(median(all.fallback_errors) <= 0.5);
+  CHECK(max_of(all.fallback_errors) <= 1.5);
 }
 
 TEST_CASE("one 8-view data set from images to grid: no allocation, same bytes twice",
