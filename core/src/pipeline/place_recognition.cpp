@@ -60,7 +60,9 @@ void PlaceRecogniser::invalidate() noexcept {
   current_.reset();
 }
 
-std::expected<bool, PlaceError> PlaceRecogniser::search(bool neighbourhood, PlaceDecision& d,
+std::expected<bool, PlaceError> PlaceRecogniser::search(bool neighbourhood,
+                                                        std::span<const PlaceSeed> seeds,
+                                                        PlaceDecision& d,
                                                         cr::DatabaseResult& result) noexcept {
   const std::span<const cm::ModelRecord> models = database_.models();
   FixedVector<cm::ModelId, 64> near;
@@ -81,8 +83,19 @@ std::expected<bool, PlaceError> PlaceRecogniser::search(bool neighbourhood, Plac
       cache.id = rec.id;
       cache.stamp = rec.updated_stamp;
     }
-    candidates_[n++] =
-        cr::CandidateModel{rec.id, database_.points(rec), cache.valid ? &cache.features : nullptr};
+    // The extra initial alignment: the caller's seed for this model, else the identity if asked.
+    std::span<const cr::Transform2> extra{};
+    for (const PlaceSeed& seed : seeds) {
+      if (seed.place == rec.id) {
+        seeds_[n] = seed.model_to_data;
+        extra = seeds_.subspan(n, 1);
+        break;
+      }
+    }
+    if (extra.empty() && params_.identity_seed) extra = kIdentity;
+    candidates_[n] = cr::CandidateModel{rec.id, database_.points(rec),
+                                        cache.valid ? &cache.features : nullptr, extra};
+    ++n;
   }
   if (n == 0) return false;
   auto res = cr::recognise_candidates(recogniser_, candidates_.first(n), outcomes_.first(n));
@@ -103,8 +116,31 @@ std::expected<bool, PlaceError> PlaceRecogniser::search(bool neighbourhood, Plac
   return true;
 }
 
+std::optional<std::uint32_t> PlaceRecogniser::agreeing_contender(
+    const cr::DatabaseResult& result, std::span<const PlaceSeed> seeds) const noexcept {
+  std::optional<std::uint32_t> agreeing;
+  std::uint32_t count = 0;
+  for (const std::uint32_t i : result.contenders) {
+    const cr::CandidateOutcome& o = outcomes_[i];
+    if (!o.valid || !o.passed) continue;
+    for (const PlaceSeed& seed : seeds) {
+      if (seed.place != candidates_[i].id) continue;
+      const PoseDifference e =
+          pose_difference(o.match.robot_pose, cr::robot_pose_in_model(seed.model_to_data));
+      if (e.distance_ft <= params_.prior_gate_ft && e.angle_rad <= params_.prior_gate_rad) {
+        agreeing = i;
+        ++count;
+      }
+      break;
+    }
+  }
+  if (count != 1) return std::nullopt;
+  return agreeing;
+}
+
 std::expected<PlaceDecision, PlaceError> PlaceRecogniser::process(
-    std::span<const features::DataPoint> data, std::uint64_t stamp) noexcept {
+    std::span<const features::DataPoint> data, std::uint64_t stamp,
+    std::span<const PlaceSeed> seeds) noexcept {
   PlaceDecision d;
   d.previous = current_.value_or(cm::kNoModel);
   cr::DatabaseResult result;
@@ -116,12 +152,22 @@ std::expected<PlaceDecision, PlaceError> PlaceRecogniser::process(
   // Ch. 6: the current place and its neighbours first; every model when lost or when none of
   // those passes.
   const bool have_near = current_.has_value();
-  auto first = search(have_near, d, result);
+  auto first = search(have_near, seeds, d, result);
   if (!first) return std::unexpected(first.error());
   if (have_near && params_.widen_when_unrecognised && result.verdict == cr::Verdict::new_location) {
     d.widened = true;
-    auto second = search(false, d, result);
+    auto second = search(false, seeds, d, result);
     if (!second) return std::unexpected(second.error());
+  }
+  // 10.1: the location estimate decides an ambiguous search when exactly one passing
+  // contender's pose agrees with the caller's prediction (its seed) for that model.
+  if (result.verdict == cr::Verdict::ambiguous && !seeds.empty()) {
+    if (const auto i = agreeing_contender(result, seeds)) {
+      result.verdict = cr::Verdict::recognised;
+      result.best = *i;
+      result.best_id = candidates_[*i].id;
+      result.best_match = outcomes_[*i].match;
+    }
   }
   d.passed = result.passed;
   d.near_misses = result.near_misses;

@@ -307,6 +307,16 @@ TEST_CASE("laser loop over aces: outcomes add up and the pose limits hold", "[.l
     CHECK(s.median_position_error_m <= s.max_position_error_m);
     CHECK(s.right_place_revisits == right_place_revisits);
     CHECK(s.right_place_recall >= s.revisit_recall);
+    if (method == eval::LaserMethod::marvel) {
+      // The issue's bars on this log: no false positive and no wrong pose (met, with the
+      // location estimate's seeds and the second data set); recall 76.4 % of the goal's 80 %,
+      // held as a floor against regression; median pose error within 0.3 m and 3 deg (met).
+      CHECK(s.false_positives == 0);
+      CHECK(s.wrong_poses == 0);
+      CHECK(s.revisit_recall >= 0.70);
+      CHECK(s.median_position_error_m <= 0.3);
+      CHECK(s.median_heading_error_deg <= 3.0);
+    }
   }
 }
 

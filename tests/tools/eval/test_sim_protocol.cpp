@@ -303,10 +303,10 @@ TEST_CASE("sim protocol: the 1059 trials of thesis 8.1 over the rendered tour", 
   }
   std::printf("\n");
 
-  // The bars (thesis 8.2-8.3), printed with whether they are met. The recognition bars
-  // are not met yet (the data sets are small; docs/eval-protocol.md): until they are, the test
-  // holds the figures reached so far as a floor against regression, and the localisation bars,
-  // which are met, as they are.
+  // The bars (thesis 8.2-8.3), printed with whether they are met. No false positive and
+  // the Model 1 bar are held as they are (met: 0 and 6.1 %); the from-Model-5 bar is not met yet
+  // (8.3 %: one data set of Room 915 with a person in it, docs/eval-protocol.md), so the test
+  // holds 10 % as a floor against regression; the localisation bars are held as they are.
   auto met = [](bool b) { return b ? "met" : "NOT met"; };
   std::printf("[protocol] goal: no false positive in 1059 trials: %d (%s)\n", s.false_positives,
               met(s.false_positives == 0));
@@ -315,9 +315,9 @@ TEST_CASE("sim protocol: the 1059 trials of thesis 8.1 over the rendered tour", 
   std::printf(
       "[protocol] goal: false-negative rate <= 5%% for every model from 5 on: worst %.1f%% (%s)\n",
       100.0 * s.max_fn_rate_from_model5, met(s.max_fn_rate_from_model5 <= 0.05));
-  CHECK(s.false_positives <= 1);
-  CHECK(s.fn_rate_model1 <= 0.40);
-  CHECK(s.max_fn_rate_from_model5 <= 0.25);
+  CHECK(s.false_positives == 0);
+  CHECK(s.fn_rate_model1 <= 0.14);
+  CHECK(s.max_fn_rate_from_model5 <= 0.10);
   CHECK(s.localisation.accepted > 0);
   CHECK(s.localisation.median_ft <= 0.5);
   CHECK(s.localisation.median_deg <= 3.0);

@@ -195,6 +195,15 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
       }
       if (nearest) places.set_current_place(nearest);
     }
+    std::vector<core::pipeline::PlaceSeed> seeds;
+    if (method == LaserMethod::marvel) {
+      for (const auto& [id, frame] : frame_estimate) {
+        const core::Transform2 in_model = core::compose(core::inverse(frame), estimate);
+        if (std::hypot(in_model.x_ft, in_model.y_ft) * kMPerFt <= loop.locate_radius_m) {
+          seeds.push_back({id, core::inverse(in_model)});
+        }
+      }
+    }
     points += d.points.size();
     // Truth: the data set's points in the world, and their overlap with every model now.
     const core::Transform2 data_frame = marvel_frame_in_world(d.pose);
@@ -250,7 +259,7 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
       revisit = revisit || (o.data >= params.recognition.min_data_fraction &&
                             o.model >= params.recognition.min_model_fraction);
     }
-    auto decided = places.process(d.points, static_cast<std::uint64_t>(d.index) + 1);
+    auto decided = places.process(d.points, static_cast<std::uint64_t>(d.index) + 1, seeds);
     if (!decided) {
       const auto& e = decided.error();
       return std::unexpected(log_name + ": data set " + std::to_string(d.index) + ": " +

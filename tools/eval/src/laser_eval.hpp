@@ -49,10 +49,11 @@ struct LaserLoopParams {
   double odometry_noise_deg_per_m = 1.0;  ///< Heading noise (sigma, deg), per metre travelled.
   std::uint32_t noise_seed = 1;
   /// 10.2: an ambiguous data set is combined (recognition::combine_data_sets, the odometry
-  /// between them) with the next data set, which is then recognised as one. Off: with only
-  /// the line-pair alignments the combined data sets lose recall and add false positives on
-  /// freiburg-079 (docs/recognition.md, "Location estimate").
-  bool combine_ambiguous = false;
+  /// between them) with the next data set, which is then recognised as one. With the location
+  /// estimate's seeds this removes the last false positives; without them (line-pair
+  /// alignments only) it loses recall and adds false positives on freiburg-079
+  /// (docs/recognition.md, "Location estimate").
+  bool combine_ambiguous = true;
   /// Whether an ambiguous decision leaves the recogniser lost (every model tried next).
   bool lost_after_ambiguous = true;
   /// When lost, the current place is the model whose frame (placed where the estimate was when

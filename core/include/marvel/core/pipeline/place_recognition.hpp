@@ -36,6 +36,18 @@ struct PlaceParams {
   /// Also refine from the identity transform (data and model frames assumed to coincide). With
   /// recognition.line_alignments = false this is the evaluation's baseline.
   bool identity_seed = false;
+  /// An ambiguous search is decided for the one passing contender whose robot pose lies within
+  /// these limits of the caller's seed for that model (the location estimate, 10.1).
+  double prior_gate_ft = 3.0;
+  double prior_gate_rad = 0.1745;  ///< 10 deg.
+};
+
+/// A caller's initial alignment for one model (e.g. the odometry's prediction of the robot's pose
+/// in that model, 10.1): refined after that model's line-based alignments, in place of the
+/// identity seed.
+struct PlaceSeed {
+  model::ModelId place = model::kNoModel;
+  recognition::Transform2 model_to_data{};
 };
 
 /// What was decided for one data set.
@@ -94,13 +106,17 @@ class PlaceRecogniser {
         update_scratch_(arena.model.update_scratch()),
         features_(arena.places.features),
         candidates_(arena.places.candidates),
-        outcomes_(arena.places.outcomes) {}
+        outcomes_(arena.places.outcomes),
+        seeds_(arena.places.seeds) {}
 
   /// Decides the place of `data` (robot frame of the data set; Ch. 4 data points) and changes
-  /// the database and map accordingly. `stamp`: the data-set counter (increasing). On error
-  /// nothing was changed.
+  /// the database and map accordingly. `stamp`: the data-set counter (increasing). `seeds`: the
+  /// caller's predicted alignments for some models (at most one each is used); when given, an
+  /// ambiguous search with exactly one passing contender near its seed is decided for it. On
+  /// error nothing was changed.
   [[nodiscard]] std::expected<PlaceDecision, PlaceError> process(
-      std::span<const features::DataPoint> data, std::uint64_t stamp) noexcept;
+      std::span<const features::DataPoint> data, std::uint64_t stamp,
+      std::span<const PlaceSeed> seeds = {}) noexcept;
 
   [[nodiscard]] std::optional<model::ModelId> current_place() const noexcept { return current_; }
   void set_current_place(std::optional<model::ModelId> place) noexcept { current_ = place; }
@@ -114,8 +130,12 @@ class PlaceRecogniser {
   [[nodiscard]] const PlaceParams& params() const noexcept { return params_; }
 
  private:
-  std::expected<bool, PlaceError> search(bool neighbourhood, PlaceDecision& d,
+  std::expected<bool, PlaceError> search(bool neighbourhood, std::span<const PlaceSeed> seeds,
+                                         PlaceDecision& d,
                                          recognition::DatabaseResult& result) noexcept;
+  /// 10.1: the one passing contender whose pose agrees with its seed, if exactly one does.
+  [[nodiscard]] std::optional<std::uint32_t> agreeing_contender(
+      const recognition::DatabaseResult& result, std::span<const PlaceSeed> seeds) const noexcept;
 
   PlaceParams params_;
   recognition::Recogniser recogniser_;
@@ -127,6 +147,7 @@ class PlaceRecogniser {
   std::span<PlaceFeatureCache> features_;
   std::span<recognition::CandidateModel> candidates_;
   std::span<recognition::CandidateOutcome> outcomes_;
+  std::span<recognition::Transform2> seeds_;
   std::optional<model::ModelId> current_;
 };
 

@@ -24,6 +24,8 @@ struct PlaceWorkspace {
   std::array<PlaceFeatureCache, P.max_models> features{};
   std::array<recognition::CandidateModel, P.max_models> candidates{};
   std::array<recognition::CandidateOutcome, P.max_models> outcomes{};
+  /// Per candidate slot: its extra initial alignment (the caller's seed or the identity).
+  std::array<recognition::Transform2, P.max_models> seeds{};
 };
 
 }  // namespace marvel::core::pipeline
