@@ -8,7 +8,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -91,12 +90,6 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
   return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double max_of(const std::vector<double>& v) {
-  double m = 0.0;
-  for (double x : v) m = std::max(m, x);
-  return m;
 }
 
 /// Stereo accuracy at matched edgels against the renderer's ground truth (task 1).
@@ -387,171 +380,8 @@ TEST_CASE("turntable visits of rooms 913-915: disparity, vertical-edge and floor
   CHECK(floor_share_cmd >= 0.93);
 }
 
-namespace {
-
-/// One robot-turning sequence: per view the left image's significant vertical edges (2-D, from
-/// the finest channel's left contours with their disparities), per step the true and odometry
-/// increments.
-struct TurnSequence {
-  std::string name;
-  std::vector<std::vector<core::features::ImageEdge>> image_edges;
-  /// Per view the zero-crossing profile of the left image (all filter scales).
-  std::vector<std::unique_ptr<core::features::ViewProfile>> profiles;
-  std::vector<double> truth;
-  std::vector<double> odometry;
-};
-
-TurnSequence render_turn(const char* room, int visit, const core::StereoRig& rig,
-                         const core::stereo::StereoMatcher& matcher,
-                         const core::features::ImageEdgeParams& params) {
-  const sim::world::Scene scene = load(room);
-  auto state = sim::world::scene_for_visit(scene, visit);
-  REQUIRE(state.has_value());
-  std::uint64_t seed = 1000u + 37u * static_cast<std::uint64_t>(visit);
-  for (const char* c = room; *c != '\0'; ++c) seed = seed * 131u + static_cast<unsigned char>(*c);
-  const auto plan = sim::world::acquisition_plan(sim::world::AcquisitionMode::robot_turn, 18, seed);
-  REQUIRE(plan.views.size() == 18);
-  const auto rendered =
-      sim::world::render_visit(*state, rig, sim::world::RenderOptions{}, plan, seed + 1);
-  REQUIRE(rendered.has_value());
-  Arena& a = arena();
-  TurnSequence t;
-  t.name = std::string(room) + " visit " + std::to_string(visit);
-  for (std::size_t k = 0; k < rendered->size(); ++k) {
-    const sim::world::RenderedView& v = (*rendered)[k];
-    a.matches.clear();
-    const auto ms = matcher.run(v.left.view(), v.right.view(), a.stereo, a.matches);
-    REQUIRE(ms.has_value());
-    std::size_t finest = ms->scales - 1;
-    if (const char* sc = std::getenv("DIAG_SCALE"); sc != nullptr)
-      finest = static_cast<std::size_t>(std::atoi(sc));
-    a.features.current_image_edges.clear();
-    REQUIRE(core::features::extract_image_edges(
-                a.stereo.left_points(finest), a.stereo.left_contours(finest),
-                a.stereo.point_disparities(finest), rig, params, a.features.vertical_edge_scratch(),
-                a.features.current_image_edges)
-                .has_value());
-    t.image_edges.emplace_back(a.features.current_image_edges.begin(),
-                               a.features.current_image_edges.end());
-    auto profile = std::make_unique<core::features::ViewProfile>();
-    const core::features::ProfileParams pp;
-    REQUIRE(
-        core::features::build_view_profile(a.stereo.left_points(0), rig, pp, *profile).has_value());
-    for (std::size_t scale = 1; scale < ms->scales; ++scale) {
-      REQUIRE(core::features::add_to_view_profile(a.stereo.left_points(scale), rig, pp, *profile)
-                  .has_value());
-    }
-    t.profiles.push_back(std::move(profile));
-    if (k == 0) continue;
-    t.truth.push_back(plan.views[k].true_deg - plan.views[k - 1].true_deg);
-    t.odometry.push_back(plan.views[k].reported_deg - plan.views[k - 1].reported_deg);
-  }
-  return t;
-}
-
-struct TurnOutcome {
-  std::vector<double> errors;           ///< |measured - true| where measured.
-  std::vector<double> fallback_errors;  ///< Measured, else odometry (what the firmware uses).
-  std::vector<double> odometry_errors;
-  std::size_t steps = 0;
-  std::size_t not_measured = 0;
-  std::size_t from_profiles = 0;  ///< Measured steps whose rotation came from the profiles.
-  std::size_t edges = 0;
-  std::size_t views = 0;
-  std::size_t matched_edges = 0;
-};
-
-void evaluate_turn(const TurnSequence& t, const core::StereoRig& rig,
-                   const core::features::IntervalMatchParams& params, TurnOutcome& o) {
-  Arena& a = arena();
-  for (const auto& e : t.image_edges) {
-    o.edges += e.size();
-    ++o.views;
-  }
-  for (std::size_t s = 0; s < t.truth.size(); ++s) {
-    ++o.steps;
-    o.odometry_errors.push_back(std::fabs(t.odometry[s] - t.truth[s]));
-    const core::features::ViewRotation rot = core::features::measure_view_rotation_or_odometry(
-        t.image_edges[s], t.image_edges[s + 1], t.profiles[s].get(), t.profiles[s + 1].get(), rig,
-        t.odometry[s], params, a.features.interval_match_scratch());
-    if (rot.source == core::features::RotationSource::profiles) ++o.from_profiles;
-    o.fallback_errors.push_back(std::fabs(rot.rotation_deg - t.truth[s]));
-    if (!rot.measured) {
-      ++o.not_measured;
-      if (std::getenv("DIAG_TURN") != nullptr) {
-        std::printf(
-            "  unmeasured %s step %zu (odometry %.3f, truth %.3f): %zu -> %zu edges, why %d\n",
-            t.name.c_str(), s, t.odometry[s], t.truth[s], t.image_edges[s].size(),
-            t.image_edges[s + 1].size(), static_cast<int>(rot.why));
-        for (int w = 0; w < 2; ++w) {
-          std::printf("   %s:", w == 0 ? "prev" : "cur");
-          for (const auto& e : t.image_edges[s + static_cast<std::size_t>(w)])
-            std::printf(" %.4f%c%.3f/%.4f", e.column_px,
-                        e.sign == core::EdgeSign::positive ? '+' : '-', e.length_px,
-                        e.disparity_px);
-          std::printf("\n");
-        }
-      }
-      continue;
-    }
-    o.matched_edges += rot.matched_edges;
-    o.errors.push_back(std::fabs(rot.rotation_deg - t.truth[s]));
-  }
-}
-
-}  // namespace
-
-TEST_CASE("robot turning in place: view-to-view rotation from the left images' vertical edges",
-          "[pipeline]") {
-  const core::StereoRig rig = sim::world::thesis_rig();
-  const core::stereo::StereoMatcher matcher = matcher_for(rig);
-  const core::features::IntervalMatchParams params;
-  TurnOutcome all;
-  for (const char* room : {"room913", "room914", "room915", "room9pr", "corridor9"}) {
-    core::features::ImageEdgeParams ip;
-    if (const char* v = std::getenv("DIAG_LEN"); v != nullptr) ip.min_length_px = std::atof(v);
-    if (const char* v = std::getenv("DIAG_TILT"); v != nullptr) ip.max_tilt_deg = std::atof(v);
-    if (const char* v = std::getenv("DIAG_IGAP"); v != nullptr) ip.group_max_gap_px = std::atof(v);
-    if (const char* v = std::getenv("DIAG_ITOL"); v != nullptr)
-      ip.group_tolerance_px = std::atof(v);
-    if (const char* v = std::getenv("DIAG_IPIECE"); v != nullptr)
-      ip.min_piece_length_px = std::atof(v);
-    if (std::getenv("DIAG_NOGROUP") != nullptr) ip.group_collinear = false;
-    const TurnSequence t = render_turn(room, 1, rig, matcher, ip);
-    TurnOutcome o;
-    evaluate_turn(t, rig, params, o);
-    std::printf(
-        "[pipeline] 4. robot turn, %s: %.1f vertical image edges per view, %zu of %zu steps "
-        "measured (%.1f matched edges per step); |error| median %.3f, max %.3f deg (odometry "
-        "median %.3f, max %.3f deg)\n",
-        t.name.c_str(), static_cast<double>(o.edges) / static_cast<double>(o.views),
-        o.steps - o.not_measured, o.steps,
-        static_cast<double>(o.matched_edges) /
-            static_cast<double>(std::max<std::size_t>(o.steps - o.not_measured, 1)),
-        median(o.fallback_errors), max_of(o.fallback_errors), median(o.odometry_errors),
-        max_of(o.odometry_errors));
-    evaluate_turn(t, rig, params, all);
-  }
-  std::printf(
-      "[pipeline] 4. robot turn, all: %zu of %zu steps measured (%zu from the zero-crossing "
-      "profiles); measured |error| median %.3f, max %.3f deg; with the odometry fallback median "
-      "%.3f, max %.3f deg; odometry alone median %.3f, max %.3f deg\n",
-      all.steps - all.not_measured, all.steps, all.from_profiles, median(all.errors),
-      max_of(all.errors), median(all.fallback_errors), max_of(all.fallback_errors),
-      median(all.odometry_errors), max_of(all.odometry_errors));
-  // Issue goal: measured rotation within 0.5 deg of the truth (median) and 1.5 deg (max).
-  // Achieved: 80 of 85 steps measured (60 from the vertical edges, 20 from the zero-crossing
-  // profiles), median 0.014, max 0.142 deg; the other 5 (four corridor steps along a bare wall,
-  // and one room 913 step whose profiles correlate 0.37, under the 0.55 that views which do not
-  // overlap never reach) keep the odometry (reported as not measured), which errs there by up
-  // to 1.49 deg; over all 85 steps median 0.014, max 1.49 deg.
-  REQUIRE(all.steps == 5u * 17u);
-  CHECK(all.steps - all.not_measured >= 78u);
-  CHECK(median(all.errors) <= 0.5);
-  CHECK(max_of(all.errors) <= 0.5);
-  CHECK(median(all.fallback_errors) <= 0.5);
-  CHECK(max_of(all.fallback_errors) <= 1.5);
-}
+// Robot turning in place (2.3.5) is tested over the same rendered 18-view sequences in
+// tests/core/features/test_turn_rotation.cpp.
 
 TEST_CASE("one 8-view data set from images to grid: no allocation, same bytes twice",
           "[pipeline]") {
