@@ -12,7 +12,7 @@ marvel_library(marvel_eval_lib
     src/sim_report.cpp
     src/summary_report.cpp
   INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/src"
-  PUBLIC_DEPS marvel_core
+  PUBLIC_DEPS marvel_core marvel_hal
   PRIVATE_DEPS ZLIB::ZLIB marvel_sequence marvel_imageio marvel_world)
 
 marvel_executable(marvel-eval

@@ -9,15 +9,12 @@
 #include "carmen_log.hpp"
 #include "marvel/core/features/floor_grid.hpp"
 #include "marvel/core/transform2.hpp"
+#include "marvel/hal/odometry.hpp"
 
 namespace marvel::eval {
 
 /// A planar pose in the world (metres, radians), the log's convention: x forward, y left.
-struct WorldPose {
-  double x_m = 0.0;
-  double y_m = 0.0;
-  double theta_rad = 0.0;
-};
+using WorldPose = hal::Pose2;
 
 /// How scans become data sets. Documented in the evaluation report.
 struct LaserDataSetParams {

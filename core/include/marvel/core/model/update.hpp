@@ -57,11 +57,11 @@ struct UpdateStats {
   std::uint32_t kept = 0;          ///< Unmatched, within the hysteresis (a < h): unchanged count.
   std::uint32_t faded = 0;         ///< Unmatched, a >= h: count lowered, still above zero.
   std::uint32_t retracted = 0;     ///< Unmatched, a >= h, count reached zero: removed.
-  std::uint32_t added = 0;         ///< Unmatched data points that became new model points.
+  std::uint32_t added = 0;         ///< Unmatched data points that were added as model points.
   std::uint32_t invalid_data = 0;  ///< Non-finite or far out-of-range data points (ignored).
   std::uint32_t candidates_dropped = 0;  ///< Candidate pairs beyond kMaxCandidatesPerModelPoint.
-  std::uint32_t points_dropped = 0;      ///< Points that did not fit `out` (new points first).
-  std::uint32_t model_points = 0;        ///< Size of the new model.
+  std::uint32_t points_dropped = 0;      ///< Points that did not fit `out` (added ones first).
+  std::uint32_t model_points = 0;        ///< Size of the updated model.
 };
 
 /// Scratch entry: one data point in the search index (a sorted list of epsilon-sized cells).
