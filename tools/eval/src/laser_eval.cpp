@@ -180,30 +180,25 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
     }
     pending.clear();
     const LaserDataSet& d = combined ? combined_set : d_in;
-    // Lost (after an ambiguous decision): the location estimate names the current place, the
-    // model whose frame lies nearest the odometry's estimate (Ch. 6: its neighbours first).
-    if (loop.locate_when_lost && !places.current_place()) {
-      double best_ft = loop.locate_radius_m / kMPerFt;
-      std::optional<core::model::ModelId> nearest;
-      for (const auto& [id, frame] : frame_estimate) {
-        const core::Transform2 in_model = core::compose(core::inverse(frame), estimate);
-        const double dist_ft = std::hypot(in_model.x_ft, in_model.y_ft);
-        if (dist_ft < best_ft || (dist_ft == best_ft && nearest && id < *nearest)) {
-          best_ft = dist_ft;
-          nearest = id;
-        }
-      }
-      if (nearest) places.set_current_place(nearest);
-    }
+    // One pass over the models' frames: the robot's predicted pose in each. Models within the
+    // radius get it as a seed (10.1); when lost (after an ambiguous decision) the nearest names
+    // the current place (Ch. 6: its neighbours first).
+    const bool locate = loop.locate_when_lost && !places.current_place();
+    double best_ft = loop.locate_radius_m / kMPerFt;
+    std::optional<core::model::ModelId> nearest;
     std::vector<core::pipeline::PlaceSeed> seeds;
-    if (method == LaserMethod::marvel) {
-      for (const auto& [id, frame] : frame_estimate) {
-        const core::Transform2 in_model = core::compose(core::inverse(frame), estimate);
-        if (std::hypot(in_model.x_ft, in_model.y_ft) * kMPerFt <= loop.locate_radius_m) {
-          seeds.push_back({id, core::inverse(in_model)});
-        }
+    for (const auto& [id, frame] : frame_estimate) {
+      const core::Transform2 in_model = core::compose(core::inverse(frame), estimate);
+      const double dist_ft = std::hypot(in_model.x_ft, in_model.y_ft);
+      if (method == LaserMethod::marvel && dist_ft * kMPerFt <= loop.locate_radius_m) {
+        seeds.push_back({id, core::inverse(in_model)});
+      }
+      if (locate && (dist_ft < best_ft || (dist_ft == best_ft && nearest && id < *nearest))) {
+        best_ft = dist_ft;
+        nearest = id;
       }
     }
+    if (nearest) places.set_current_place(nearest);
     points += d.points.size();
     // Truth: the data set's points in the world, and their overlap with every model now.
     const core::Transform2 data_frame = marvel_frame_in_world(d.pose);
