@@ -150,6 +150,16 @@ void LoopbackCamera::run() {
     if (!index) {
       continue;  // vivid returns output buffers at the frame rate; a slow machine may lag
     }
+    if (error_requests_.exchange(0) > 0) {
+      // Just after an output tick: the capture tick comes next (see request_capture_error).
+      auto pressed = capture_.set_control("Inject V4L2_BUF_FLAG_ERROR", 1);
+      if (!pressed) {
+        std::lock_guard lock(mutex_);
+        if (thread_error_.empty()) {
+          thread_error_ = pressed.error();
+        }
+      }
+    }
     std::uint32_t bytes = 0;
     std::uint64_t held = 0;
     {

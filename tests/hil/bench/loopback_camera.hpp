@@ -42,8 +42,16 @@ class LoopbackCamera {
   /// Waits until every output buffer holds frame `version`, so that any capture from now on
   /// loops that frame back. False on timeout.
   bool wait_shown(std::uint64_t version, int timeout_ms);
-  /// Sets a control of the capture node (vivid's loop-back and error-injection controls).
+  /// Sets a control of the capture node (vivid's loop-back and drop controls).
   BenchResult<void> set_capture_control(const std::string& name, std::int32_t value);
+  /// Asks for the next capture frame to come with V4L2_BUF_FLAG_ERROR. vivid's capture and
+  /// output threads share one request flag and each clears it at its own frame tick, so a press
+  /// at a random moment goes to the output about as often as the output tick precedes the
+  /// capture tick (nearly always when the two streams started close together). The streaming
+  /// thread therefore presses right after an output tick has returned a buffer: the next tick
+  /// to run is the capture's. A press can still be lost if the capture tick falls within the
+  /// press's own latency; callers check for the flag and ask again.
+  void request_capture_error() noexcept { error_requests_.fetch_add(1); }
   [[nodiscard]] const std::string& card() const noexcept { return output_.card(); }
   /// First output error of the streaming thread, if any.
   [[nodiscard]] std::string thread_error() const;
@@ -60,6 +68,7 @@ class LoopbackCamera {
   std::vector<std::uint64_t> buffer_version_;
   std::string thread_error_;
   std::atomic<bool> stop_{false};
+  std::atomic<int> error_requests_{0};
   std::thread thread_;
 };
 

@@ -89,17 +89,15 @@ void check_camera(const std::string& capture_node, const std::string& output_nod
   report(equal, name + ": the captured frame equals the written one (after " +
                     std::to_string(frames) + " frames)");
 
-  // Error injection as the fault tests use it. vivid clears the request at the end of a frame
-  // tick, so a press landing inside a tick is lost: press again until one arrives, each time at
-  // another phase of the frame (a press right after a dequeue lands at the same phase every time).
+  // Error injection as the fault tests use it: the loop-back thread presses just after an
+  // output tick (vivid's output tick would otherwise take the request about as often as not);
+  // a press can still be lost to a capture tick within its latency, so ask again until one
+  // arrives. The flagged frame is the next one the capture fills: at most the 4 queued ones.
   bool flagged = false;
   int presses = 0;
   for (; presses < 24 && !flagged; ++presses) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2 + 5 * (presses % 6)));
-    if (!check(cam.set_capture_control("Inject V4L2_BUF_FLAG_ERROR", 1), name + ": inject")) {
-      return;
-    }
-    for (int i = 0; i < 3 && !flagged; ++i) {
+    cam.request_capture_error();
+    for (int i = 0; i < 5 && !flagged; ++i) {
       auto b = capture->dequeue(3000);
       if (!check(b, name + ": capture after error injection")) {
         return;

@@ -868,7 +868,7 @@ int run_acquire_bench(const AcquireBenchOptions& options) {
     if (fault == Fault::camera_errors && now >= next_press) {
       next_press = now + 150'000'000;
       for (auto* w : {&*left, &*right}) {
-        (void)w->camera->set_capture_control("Inject V4L2_BUF_FLAG_ERROR", 1);
+        w->camera->request_capture_error();
       }
     }
     if (now > deadline) {
