@@ -3,6 +3,7 @@ set(MARVEL_CORE_FEATURES_SOURCES
   floor_grid.cpp
   geometry.cpp
   line_fit.cpp
+  turn_loop_closure.cpp
   vertical_edges.cpp
   view_assembly.cpp
   workspace.cpp)

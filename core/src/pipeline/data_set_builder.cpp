@@ -53,6 +53,12 @@ std::uint32_t drop_uncertain(double max_ft, Bounded<features::VerticalEdge>& edg
   return removed;
 }
 
+void copy_edges(const Bounded<features::ImageEdge>& from,
+                Bounded<features::ImageEdge>& to) noexcept {
+  to.reset();
+  for (const features::ImageEdge& e : from) (void)to.push(e);
+}
+
 }  // namespace
 
 Result<features::FloorGridStats> build_data_set(std::span<const features::VerticalEdge> edges,
@@ -93,13 +99,42 @@ Result<void> DataSetBuilder::begin() noexcept {
       params_.max_position_uncertainty_ft < 0.0) {
     return std::unexpected(Error::invalid_argument);
   }
+  const TurnParams& t = params_.turn;
+  if (t.measure) {
+    // Each stage checks its parameters first; empty inputs leave only that check.
+    Bounded<features::ImageEdge>& none = current_image_edges_;
+    none.reset();
+    if (!features::extract_image_edges({}, {}, {}, rig_, t.image_edges, vertical_scratch_, none)) {
+      return std::unexpected(Error::invalid_argument);
+    }
+    if (features::measure_view_rotation({}, {}, rig_, 0.0, t.rotation, interval_scratch_).error() !=
+        Error::not_found) {
+      return std::unexpected(Error::invalid_argument);
+    }
+    if (!features::build_view_profile({}, rig_, t.rotation.profile, current_profile_)) {
+      return std::unexpected(Error::invalid_argument);
+    }
+    features::ViewRotation full{};
+    full.rotation_deg = t.closure.full_turn_deg;
+    if (!features::close_turn_loop(std::span<features::ViewRotation>(&full, 1), t.closure)) {
+      return std::unexpected(Error::invalid_argument);
+    }
+  }
   data_set_edges_.reset();
   data_set_.reset();
   matches_.reset();
   view_edges_.reset();
+  first_image_edges_.reset();
+  previous_image_edges_.reset();
+  current_image_edges_.reset();
+  view_headings_.reset();
+  view_rotations_.reset();
   current_ = {};
+  closure_ = {};
+  previous_reported_deg_ = 0.0;
   views_ = 0;
   begun_ = true;
+  placed_ = false;
   return {};
 }
 
@@ -124,20 +159,106 @@ Result<void> DataSetBuilder::extract() noexcept {
   return {};
 }
 
+Result<void> DataSetBuilder::measure_rotation(double heading_deg) noexcept {
+  const TurnParams& t = params_.turn;
+  // The left image's significant vertical edges at the finest scale and its zero-crossing
+  // profile over every scale, from the matcher's contours of this view.
+  const auto points = [this](std::size_t s) {
+    return std::span<const EdgePoint>(stereo_.points[s]).first(stereo_.point_counts[s]);
+  };
+  const std::size_t scales = current_.match.scales;
+  current_image_edges_.reset();
+  if (scales > 0) {
+    const std::size_t finest = scales - 1;
+    auto edges = features::extract_image_edges(
+        points(finest),
+        std::span<const stereo::EdgeContour>(stereo_.contours[finest])
+            .first(stereo_.contour_counts[finest]),
+        std::span<const float>(stereo_.disparities[finest]).first(stereo_.point_counts[finest]),
+        rig_, t.image_edges, vertical_scratch_, current_image_edges_);
+    if (!edges) return std::unexpected(edges.error());
+    current_.image_edges = *edges;
+  }
+  if (auto built =
+          features::build_view_profile(scales > 0 ? points(0) : std::span<const EdgePoint>{}, rig_,
+                                       t.rotation.profile, current_profile_);
+      !built) {
+    return std::unexpected(built.error());
+  }
+  for (std::size_t s = 1; s < scales; ++s) {
+    if (auto more =
+            features::add_to_view_profile(points(s), rig_, t.rotation.profile, current_profile_);
+        !more) {
+      return std::unexpected(more.error());
+    }
+  }
+  if (views_ == 0) {
+    copy_edges(current_image_edges_, first_image_edges_);
+    first_profile_ = current_profile_;
+    current_.heading_deg = 0.0;
+  } else {
+    current_.rotation = features::measure_view_rotation_or_odometry(
+        previous_image_edges_.items(), current_image_edges_.items(), &previous_profile_,
+        &current_profile_, rig_, heading_deg - previous_reported_deg_, t.rotation,
+        interval_scratch_);
+    (void)view_rotations_.push(current_.rotation);
+    current_.heading_deg = view_headings_[views_ - 1] + current_.rotation.rotation_deg;
+  }
+  previous_reported_deg_ = heading_deg;
+  copy_edges(current_image_edges_, previous_image_edges_);
+  previous_profile_ = current_profile_;
+  return {};
+}
+
 Result<ViewReport> DataSetBuilder::add(double heading_deg) noexcept {
-  if (!begun_) return std::unexpected(Error::invalid_argument);
+  if (!begun_ || placed_ || !std::isfinite(heading_deg)) {
+    return std::unexpected(Error::invalid_argument);
+  }
+  if (view_headings_.full()) return std::unexpected(Error::capacity_exceeded);
   current_.uncertain_edges = drop_uncertain(params_.max_position_uncertainty_ft, view_edges_);
-  auto added = features::add_view_to_data_set(view_edges_.items(), heading_deg,
+  current_.heading_deg = heading_deg;
+  if (params_.turn.measure) {
+    if (auto ok = measure_rotation(heading_deg); !ok) return std::unexpected(ok.error());
+  }
+  // In the view's own frame until finish() places the views.
+  auto added = features::add_view_to_data_set(view_edges_.items(), 0.0,
                                               static_cast<std::uint16_t>(views_), data_set_edges_);
   if (!added) return std::unexpected(added.error());
   current_.vertical_edges = *added;
-  current_.heading_deg = heading_deg;
+  (void)view_headings_.push(current_.heading_deg);
   ++views_;
   return current_;
 }
 
+void DataSetBuilder::close_loop() noexcept {
+  const TurnParams& t = params_.turn;
+  // The step from the last view (the previous slots) back to the first.
+  (void)view_rotations_.push(features::measure_closing_rotation(
+      view_rotations_.items(), previous_image_edges_.items(), first_image_edges_.items(),
+      &previous_profile_, &first_profile_, rig_, t.rotation, t.closure, interval_scratch_));
+  auto closed = features::close_turn_loop(view_rotations_.items(), t.closure);
+  if (!closed) {
+    // No weight for an unmeasured step (the views do not make one turn): nothing changes.
+    closure_ = {};
+    closure_.steps = static_cast<std::uint32_t>(view_rotations_.size());
+    closure_.consistent = false;
+    return;
+  }
+  closure_ = *closed;
+  for (std::size_t k = 1; k < view_headings_.size(); ++k) {
+    view_headings_[k] = view_headings_[k - 1] + view_rotations_[k - 1].rotation_deg;
+  }
+}
+
 Result<features::FloorGridStats> DataSetBuilder::finish() noexcept {
   if (!begun_) return std::unexpected(Error::invalid_argument);
+  if (!placed_) {
+    if (params_.turn.measure && params_.turn.close_loop && views_ >= 2) close_loop();
+    for (features::VerticalEdge& e : data_set_edges_) {
+      e = features::rotate_edge(e, view_headings_[e.view]);
+    }
+    placed_ = true;
+  }
   return build_data_set(data_set_edges_.items(), params_.grid, params_.point_position, grid_cells_,
                         data_set_);
 }

@@ -1,5 +1,6 @@
 // Robot turning in place (2.3.5) on rendered 18-view sequences: the view-to-view rotation from
-// the significant vertical edges, then the zero-crossing profiles, then the odometry.
+// the significant vertical edges, then the zero-crossing profiles, then the odometry; the step
+// from the last view back to the first, then the loop closure of the full turn.
 // Environment: DIAG_VISITS=<n> (trials 1..n; 1, the default, is the pipeline test's set),
 // DIAG_TURN (per step figures of the steps not measured from edges), DIAG_NOEDGES (profiles
 // only), DIAG_BIN / DIAG_SPREAD / DIAG_BANDS / DIAG_NOSIGNS / DIAG_MINPTS / DIAG_MINCORR /
@@ -27,6 +28,7 @@
 using namespace marvel;
 using core::features::ImageEdge;
 using core::features::IntervalMatchParams;
+using core::features::LoopClosureParams;
 using core::features::RotationSource;
 using core::features::ViewProfile;
 using core::features::ViewRotation;
@@ -139,27 +141,52 @@ double max_of(const std::vector<double>& v) {
 
 /// Errors of the rotation the firmware would use, by source.
 struct Outcome {
-  std::vector<double> all;       ///< Every step: |used rotation - truth|.
+  std::vector<double> all;       ///< Every step after the loop closure: |used rotation - truth|.
+  std::vector<double> before;    ///< Every step before the loop closure.
   std::vector<double> edges;     ///< Steps measured from the vertical edges.
   std::vector<double> profiles;  ///< Steps measured from the profiles.
-  std::vector<double> odometry;  ///< Steps left to the odometry.
+  std::vector<double> odometry;  ///< Steps not measured, their odometry's error.
+  std::vector<double> closed;    ///< Steps not measured, after the loop closure.
+  std::vector<double> single;    ///< The same, of the turns with one step not measured.
+  std::vector<double> headings;  ///< Every view's heading after the loop closure.
+  /// The headings of the views with significant vertical edges in their left image.
+  std::vector<double> headings_with_edges;
   std::vector<double> odometry_alone;
+  /// |closure residual| of the sequences whose every step was measured (consistency figure).
+  std::vector<double> residuals;
   std::size_t steps = 0;
+  std::size_t inconsistent = 0;  ///< Loop closures reported inconsistent.
 };
 
+/// The 17 steps between successive views and the step from the last view back to the first
+/// (its odometry: the full turn minus the rotations so far), then the loop closure.
 void evaluate(const TurnSequence& t, const core::StereoRig& rig, const IntervalMatchParams& params,
               Outcome& o) {
   const bool diag = std::getenv("DIAG_TURN") != nullptr;
-  for (std::size_t s = 0; s < t.truth.size(); ++s) {
+  const std::size_t n = t.views.size();
+  std::vector<ViewRotation> rotations;
+  std::vector<double> truth = t.truth;
+  double used_sum = 0.0;
+  double true_sum = 0.0;
+  for (const double v : t.truth) true_sum += v;
+  truth.push_back(360.0 - true_sum);
+  for (std::size_t s = 0; s < n; ++s) {
     ++o.steps;
     const TurnView& a = t.views[s];
-    const TurnView& b = t.views[s + 1];
-    const ViewRotation r = core::features::measure_view_rotation_or_odometry(
-        a.edges, b.edges, a.profile.get(), b.profile.get(), rig, t.odometry[s], params,
-        workspace().features.interval_match_scratch());
-    const double e = std::fabs(r.rotation_deg - t.truth[s]);
-    o.all.push_back(e);
-    o.odometry_alone.push_back(std::fabs(t.odometry[s] - t.truth[s]));
+    const TurnView& b = t.views[(s + 1) % n];
+    const double odometry = s + 1 < n ? t.odometry[s] : 360.0 - used_sum;
+    const ViewRotation r =
+        s + 1 < n ? core::features::measure_view_rotation_or_odometry(
+                        a.edges, b.edges, a.profile.get(), b.profile.get(), rig, odometry, params,
+                        workspace().features.interval_match_scratch())
+                  : core::features::measure_closing_rotation(
+                        rotations, a.edges, b.edges, a.profile.get(), b.profile.get(), rig, params,
+                        LoopClosureParams{}, workspace().features.interval_match_scratch());
+    used_sum += r.rotation_deg;
+    rotations.push_back(r);
+    const double e = std::fabs(r.rotation_deg - truth[s]);
+    o.before.push_back(e);
+    if (s + 1 < n) o.odometry_alone.push_back(std::fabs(t.odometry[s] - t.truth[s]));
     if (r.source == RotationSource::edges) o.edges.push_back(e);
     if (r.source == RotationSource::profiles) o.profiles.push_back(e);
     if (r.source == RotationSource::odometry) o.odometry.push_back(e);
@@ -170,15 +197,41 @@ void evaluate(const TurnSequence& t, const core::StereoRig& rig, const IntervalM
       open.profile.min_correlation = -1.0;
       open.profile.max_runner_up_ratio = 1e9;
       const auto raw = core::features::measure_view_rotation_from_profiles(*a.profile, *b.profile,
-                                                                           t.odometry[s], open);
+                                                                           odometry, open);
       std::printf(
           "  %s step %2zu %-8s |error| %.3f (odometry %.3f): edges %zu -> %zu, crossings %u -> "
           "%u, overlap %.0f, correlation %.3f, runner-up %.3f, unchecked |error| %.3f\n",
           t.name.c_str(), s, r.source == RotationSource::profiles ? "profiles" : "odometry", e,
-          std::fabs(t.odometry[s] - t.truth[s]), a.edges.size(), b.edges.size(), a.profile->points,
+          std::fabs(odometry - truth[s]), a.edges.size(), b.edges.size(), a.profile->points,
           b.profile->points, r.overlap_points, r.profile_correlation, r.profile_runner_up,
-          raw ? std::fabs(raw->rotation_deg - t.truth[s]) : -1.0);
+          raw ? std::fabs(raw->rotation_deg - truth[s]) : -1.0);
     }
+  }
+  const auto closure = core::features::close_turn_loop(rotations, LoopClosureParams{});
+  REQUIRE(closure.has_value());
+  if (!closure->consistent) ++o.inconsistent;
+  if (closure->measured == closure->steps) o.residuals.push_back(std::fabs(closure->residual_deg));
+  double heading = 0.0;
+  double true_heading = 0.0;
+  for (std::size_t s = 0; s < n; ++s) {
+    const double e = std::fabs(rotations[s].rotation_deg - truth[s]);
+    o.all.push_back(e);
+    if (!rotations[s].measured) o.closed.push_back(e);
+    if (!rotations[s].measured && closure->measured + 1 == closure->steps) o.single.push_back(e);
+    if (s + 1 < n) {
+      heading += rotations[s].rotation_deg;
+      true_heading += truth[s];
+      o.headings.push_back(std::fabs(heading - true_heading));
+      // What a view's heading error moves: its edges in the data set.
+      if (!t.views[s + 1].edges.empty()) {
+        o.headings_with_edges.push_back(std::fabs(heading - true_heading));
+      }
+    }
+  }
+  if (diag) {
+    std::printf("  %s loop closure: %u of %u steps measured, residual %.3f deg, %s\n",
+                t.name.c_str(), closure->measured, closure->steps, closure->residual_deg,
+                closure->consistent ? "consistent" : "INCONSISTENT");
   }
 }
 
@@ -187,11 +240,18 @@ void merge(const Outcome& from, Outcome& into) {
     b.insert(b.end(), a.begin(), a.end());
   };
   add(from.all, into.all);
+  add(from.before, into.before);
   add(from.edges, into.edges);
   add(from.profiles, into.profiles);
   add(from.odometry, into.odometry);
+  add(from.closed, into.closed);
+  add(from.single, into.single);
+  add(from.headings, into.headings);
+  add(from.headings_with_edges, into.headings_with_edges);
   add(from.odometry_alone, into.odometry_alone);
+  add(from.residuals, into.residuals);
   into.steps += from.steps;
+  into.inconsistent += from.inconsistent;
 }
 
 /// Profile matches of views that do not overlap (k and k + 3, 6 or 9: 60 to 180 deg apart, the
@@ -221,12 +281,19 @@ std::size_t false_acceptances(const TurnSequence& t, const IntervalMatchParams& 
 
 void print(const char* what, const Outcome& o) {
   std::printf(
-      "[turn] %s: %zu steps: %zu from edges (|error| median %.3f, max %.3f deg), %zu from "
-      "profiles (median %.3f, max %.3f), %zu not measured (odometry kept, max %.3f); all steps "
-      "median %.3f, max %.3f deg; odometry alone median %.3f, max %.3f deg\n",
+      "[turn] %s: %zu steps (the last back to the first view): %zu from edges (|error| median "
+      "%.3f, max %.3f deg), %zu from profiles (median %.3f, max %.3f), %zu not measured "
+      "(odometry max %.3f, after the loop closure max %.3f, alone in their turn %zu, max %.3f); "
+      "all steps median %.3f, max %.3f deg "
+      "(before the loop closure max %.3f); view headings max %.3f deg (of views with edges %.3f); "
+      "loop closure residual of "
+      "%zu fully measured turns max %.3f deg, %zu inconsistent; odometry alone median %.3f, max "
+      "%.3f deg\n",
       what, o.steps, o.edges.size(), median(o.edges), max_of(o.edges), o.profiles.size(),
-      median(o.profiles), max_of(o.profiles), o.odometry.size(), max_of(o.odometry), median(o.all),
-      max_of(o.all), median(o.odometry_alone), max_of(o.odometry_alone));
+      median(o.profiles), max_of(o.profiles), o.odometry.size(), max_of(o.odometry),
+      max_of(o.closed), o.single.size(), max_of(o.single), median(o.all), max_of(o.all),
+      max_of(o.before), max_of(o.headings), max_of(o.headings_with_edges), o.residuals.size(),
+      max_of(o.residuals), o.inconsistent, median(o.odometry_alone), max_of(o.odometry_alone));
 }
 
 IntervalMatchParams params_from_environment() {
@@ -273,21 +340,34 @@ TEST_CASE("robot turning in place: every step of the 18-view sequences within th
   print("all", total);
   std::printf("[turn] views that do not overlap: %zu of %zu profile matches accepted\n",
               false_accepted, false_trials);
-  REQUIRE(total.steps == static_cast<std::size_t>(visits) * 5u * 17u);
+  REQUIRE(total.steps == static_cast<std::size_t>(visits) * 5u * 18u);
   // Issue goal: the rotation used within 0.5 deg of the truth (median) and 1.5 deg (max).
-  // Achieved on visit 1 (the pipeline test's 85 steps): 60 steps from the edges (max 0.142
-  // deg), 20 from the profiles (max 0.036 deg), 5 not measured (four corridor steps along a
-  // bare wall, one room 913 step whose profiles correlate 0.37, under min_correlation; their
-  // odometry errs by up to 1.492 deg), all steps median 0.014 and max 1.492 deg. Visits 1-6
-  // (DIAG_VISITS=6): 31 of 510 not measured, measured max 0.160 deg, all steps max 1.727 deg
-  // (the odometry of a step along a bare wall).
-  CHECK(median(total.all) <= 0.5);
-  CHECK(max_of(total.edges) <= 0.5);
-  CHECK(max_of(total.profiles) <= 0.5);
-  CHECK(median(total.profiles) <= 0.1);
-  CHECK(total.odometry.size() <= static_cast<std::size_t>(visits) * 6u);
-  CHECK(total.edges.size() + total.profiles.size() >= static_cast<std::size_t>(visits) * 78u);
-  if (visits == 1) CHECK(max_of(total.all) <= 1.5);
+  // Visit 1 (the pipeline test's sequences; 90 steps, the 18th from the last view back to the
+  // first): 65 steps from the edges (max 0.142 deg), 20 from the profiles (max 0.036), 5 not
+  // measured (four corridor steps along a bare wall, one room 913 step whose profiles
+  // correlate 0.37; odometry max 1.492). The loop closure makes the room 913 step exact to
+  // 0.124 deg and the corridor's four share their residual (max 1.130); all steps median
+  // 0.015, max 1.130 deg; headings of the views with edges max 1.084 deg. Visits 1-6
+  // (DIAG_VISITS=6, 540 steps): measured max 0.160 (edges) and 0.074 (profiles), 31 not
+  // measured, after the closure max 1.677 deg (runs of three or four corridor steps with no
+  // crossings to match: only their sum is known), headings of views with edges max 1.084;
+  // the 23 fully measured turns close to within 0.140 deg. The bars below keep about a factor
+  // of two over the measured figures, and 0.17 deg over visit 1's maximum.
+  CHECK(median(total.all) <= 0.05);
+  CHECK(max_of(total.edges) <= 0.25);
+  CHECK(max_of(total.profiles) <= 0.15);
+  CHECK(median(total.profiles) <= 0.05);
+  CHECK(total.odometry.size() <= static_cast<std::size_t>(visits) * 7u);
+  CHECK(total.edges.size() + total.profiles.size() >= static_cast<std::size_t>(visits) * 83u);
+  CHECK(max_of(total.single) <= 0.3);
+  CHECK(max_of(total.residuals) <= 0.3);
+  CHECK(total.inconsistent == 0);
+  CHECK(max_of(total.headings_with_edges) <= 1.3);
+  CHECK(max_of(total.all) <= 2.0);
+  if (visits == 1) {
+    CHECK(total.single.size() == 1);
+    CHECK(max_of(total.all) <= 1.3);
+  }
   // Views 60 to 180 deg apart share nothing: the profile match must refuse them (none today).
   CHECK(false_accepted * 100u <= false_trials);
 }

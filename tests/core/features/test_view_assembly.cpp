@@ -726,3 +726,168 @@ TEST_CASE("the turning rotation: edges first, then profiles, then the odometry, 
   CHECK(refused.rotation_deg == 20.0);
   CHECK(refused.overlap_points > 0.0);  // the refused match's figures are kept
 }
+
+namespace {
+
+/// One step of a turn: measured (its rotation as measured) or not (its odometry rotation).
+ViewRotation turn_step(double rotation_deg, bool measured) {
+  ViewRotation r;
+  r.rotation_deg = rotation_deg;
+  r.measured = measured;
+  r.source = measured ? RotationSource::edges : RotationSource::odometry;
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("loop closure: one unmeasured step of a full turn becomes exact") {
+  // 18 steps of a turn with wheel slip; step 7's odometry is 1.3 deg off.
+  std::vector<double> truth(18);
+  double sum = 0.0;
+  for (std::size_t k = 0; k + 1 < truth.size(); ++k) {
+    truth[k] = 19.6 + 0.05 * static_cast<double>(k % 5);
+    sum += truth[k];
+  }
+  truth.back() = 360.0 - sum;
+  std::vector<ViewRotation> steps;
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    steps.push_back(k == 7 ? turn_step(truth[k] + 1.3, false) : turn_step(truth[k], true));
+  }
+  const auto c = close_turn_loop(steps, {});
+  REQUIRE(c.has_value());
+  CHECK(c->steps == 18);
+  CHECK(c->measured == 17);
+  CHECK(c->corrected == 1);
+  CHECK(c->consistent);
+  CHECK(c->residual_deg == Approx(-1.3).margin(1e-9));
+  CHECK(c->max_correction_deg == Approx(1.3).margin(1e-9));
+  CHECK(steps[7].rotation_deg == Approx(truth[7]).margin(1e-9));
+  CHECK(steps[7].source == RotationSource::loop_closure);
+  CHECK_FALSE(steps[7].measured);
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    if (k != 7) CHECK(steps[k].rotation_deg == truth[k]);
+  }
+}
+
+TEST_CASE("loop closure: several unmeasured steps share the residual by their odometry") {
+  // Measured steps sum to 299.1 deg; three unmeasured steps of 10, 20 and 30 deg odometry (60)
+  // must fill 60.9 deg: each is scaled by 1.015.
+  std::vector<ViewRotation> steps{turn_step(100.0, true), turn_step(10.0, false),
+                                  turn_step(100.0, true), turn_step(20.0, false),
+                                  turn_step(100.0, true), turn_step(30.0, false)};
+  steps[0].rotation_deg = 99.7;
+  steps[2].rotation_deg = 99.7;
+  steps[4].rotation_deg = 99.7;
+  const auto c = close_turn_loop(steps, {});
+  REQUIRE(c.has_value());
+  CHECK(c->consistent);
+  CHECK(c->measured == 3);
+  CHECK(c->corrected == 3);
+  CHECK(c->residual_deg == Approx(0.9).margin(1e-9));
+  CHECK(steps[1].rotation_deg == Approx(10.15).margin(1e-9));
+  CHECK(steps[3].rotation_deg == Approx(20.30).margin(1e-9));
+  CHECK(steps[5].rotation_deg == Approx(30.45).margin(1e-9));
+  CHECK(c->max_correction_deg == Approx(0.45).margin(1e-9));
+  double total = 0.0;
+  for (const ViewRotation& s : steps) total += s.rotation_deg;
+  CHECK(total == Approx(360.0).margin(1e-9));
+  CHECK(steps[0].rotation_deg == 99.7);
+  // A right turn: the same with every sign flipped.
+  std::vector<ViewRotation> right{turn_step(-179.0, true), turn_step(-90.0, false),
+                                  turn_step(-90.0, false)};
+  LoopClosureParams p;
+  p.full_turn_deg = -360.0;
+  const auto cr = close_turn_loop(right, p);
+  REQUIRE(cr.has_value());
+  CHECK(cr->consistent);
+  CHECK(right[1].rotation_deg == Approx(-90.5).margin(1e-9));
+  CHECK(right[2].rotation_deg == Approx(-90.5).margin(1e-9));
+}
+
+TEST_CASE("loop closure: with every step measured the residual is the consistency figure") {
+  std::vector<ViewRotation> steps;
+  for (int k = 0; k < 18; ++k)
+    steps.push_back(turn_step(20.0 + (k % 2 == 0 ? 0.01 : -0.005), true));
+  // 9 x 0.01 - 9 x 0.005 = 0.045 deg over a full turn.
+  const std::vector<ViewRotation> before = steps;
+  const auto c = close_turn_loop(steps, {});
+  REQUIRE(c.has_value());
+  CHECK(c->consistent);
+  CHECK(c->measured == 18);
+  CHECK(c->corrected == 0);
+  CHECK(c->residual_deg == Approx(-0.045).margin(1e-9));
+  CHECK(c->max_correction_deg == 0.0);
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    CHECK(steps[k].rotation_deg == before[k].rotation_deg);
+    CHECK(steps[k].source == RotationSource::edges);
+  }
+}
+
+TEST_CASE("loop closure: a wrong measurement is reported, and changes nothing") {
+  // Every step measured, one of them 4 deg off (a wrong pairing): the residual says so.
+  std::vector<ViewRotation> steps(18, turn_step(20.0, true));
+  steps[5].rotation_deg = 24.0;
+  auto c = close_turn_loop(steps, {});
+  REQUIRE(c.has_value());
+  CHECK_FALSE(c->consistent);
+  CHECK(c->residual_deg == Approx(-4.0).margin(1e-9));
+  CHECK(steps[5].rotation_deg == 24.0);
+  // The same wrong step with an unmeasured one: the unmeasured step would have to shrink by
+  // 4 deg on top of its odometry's error, beyond max_correction_deg (here 3).
+  steps[9] = turn_step(20.5, false);
+  LoopClosureParams p;
+  p.max_correction_deg = 3.0;
+  c = close_turn_loop(steps, p);
+  REQUIRE(c.has_value());
+  CHECK_FALSE(c->consistent);
+  CHECK(c->corrected == 0);
+  CHECK(c->max_correction_deg == Approx(4.5).margin(1e-9));
+  CHECK(steps[9].rotation_deg == 20.5);
+  CHECK(steps[9].source == RotationSource::odometry);
+  // Within the limit it is applied.
+  p.max_correction_deg = 5.0;
+  c = close_turn_loop(steps, p);
+  REQUIRE(c.has_value());
+  CHECK(c->consistent);
+  CHECK(steps[9].rotation_deg == Approx(16.0).margin(1e-9));
+  // The measured steps leave nothing (or less than nothing) for the unmeasured one.
+  std::vector<ViewRotation> over{turn_step(200.0, true), turn_step(170.0, true),
+                                 turn_step(20.0, false)};
+  c = close_turn_loop(over, {});
+  REQUIRE(c.has_value());
+  CHECK_FALSE(c->consistent);
+  CHECK(over[2].rotation_deg == 20.0);
+}
+
+TEST_CASE("loop closure: unusable input is an error") {
+  std::vector<ViewRotation> none;
+  CHECK(close_turn_loop(none, {}).error() == Error::invalid_argument);
+  std::vector<ViewRotation> steps{turn_step(180.0, true), turn_step(180.0, false)};
+  steps[0].rotation_deg = std::numeric_limits<double>::quiet_NaN();
+  CHECK(close_turn_loop(steps, {}).error() == Error::invalid_argument);
+  // An unmeasured step turning the other way (or not at all) has no weight.
+  steps[0].rotation_deg = 370.0;
+  steps[1].rotation_deg = -10.0;
+  CHECK(close_turn_loop(steps, {}).error() == Error::invalid_argument);
+  steps[1].rotation_deg = 0.0;
+  CHECK(close_turn_loop(steps, {}).error() == Error::invalid_argument);
+  steps[1].rotation_deg = 180.0;
+  for (const double bad : {0.0, std::numeric_limits<double>::infinity()}) {
+    LoopClosureParams p;
+    p.full_turn_deg = bad;
+    CHECK(close_turn_loop(steps, p).error() == Error::invalid_argument);
+  }
+  LoopClosureParams p;
+  p.max_residual_deg = -1.0;
+  CHECK(close_turn_loop(steps, p).error() == Error::invalid_argument);
+  p = {};
+  p.max_correction_deg = std::numeric_limits<double>::quiet_NaN();
+  CHECK(close_turn_loop(steps, p).error() == Error::invalid_argument);
+  // The valid call keeps the measured step and makes the unmeasured one the rest.
+  steps[0].rotation_deg = 179.0;
+  const auto c = close_turn_loop(steps, {});
+  REQUIRE(c.has_value());
+  CHECK(c->consistent);
+  CHECK(steps[0].rotation_deg == 179.0);
+  CHECK(steps[1].rotation_deg == Approx(181.0).margin(1e-9));
+}

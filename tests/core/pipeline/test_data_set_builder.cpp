@@ -1,8 +1,11 @@
 // The images-to-data-set chain (core/pipeline): parameters from the rig, the stage order, errors,
-// zero allocations and determinism over an 8-view rendered visit.
+// zero allocations and determinism over an 8-view rendered visit; the robot-turning rotations
+// (edges, profiles, loop closure) over an 18-view one.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -268,4 +271,148 @@ TEST_CASE("edges with too uncertain a floor position are left out of the data se
   const std::size_t kept_none = edges_with(1e-6, all);
   CHECK(kept_none == 0);
   CHECK(all == kept_all);
+}
+
+namespace {
+
+/// The 18-view robot-turning sequence of corridor 9, visit 1 (the turning test's seeds): a bare
+/// wall where the vertical edges, then the profiles, then only the odometry are left.
+struct TurnVisit {
+  sim::world::AcquisitionPlan plan;
+  std::vector<sim::world::RenderedView> views;
+};
+
+const TurnVisit& turn_visit() {
+  static const TurnVisit visit = [] {
+    const std::string room = "corridor9";
+    auto scene =
+        sim::world::load_scene(std::string(MARVEL_SOURCE_DIR) + "/sim/scenes/" + room + ".toml");
+    if (!scene) FAIL(scene.error().describe());
+    auto state = sim::world::scene_for_visit(*scene, 1);
+    REQUIRE(state.has_value());
+    std::uint64_t seed = 1000u + 37u;
+    for (const char c : room) seed = seed * 131u + static_cast<unsigned char>(c);
+    TurnVisit v;
+    v.plan = sim::world::acquisition_plan(sim::world::AcquisitionMode::robot_turn, 18, seed);
+    auto rendered = sim::world::render_visit(*state, sim::world::thesis_rig(),
+                                             sim::world::RenderOptions{}, v.plan, seed + 1);
+    REQUIRE(rendered.has_value());
+    v.views = std::move(*rendered);
+    return v;
+  }();
+  return visit;
+}
+
+}  // namespace
+
+TEST_CASE("robot turning: rotations from edges, then profiles, then the loop closure, no heap",
+          "[pipeline]") {
+  const core::StereoRig rig = sim::world::thesis_rig();
+  auto params = core::pipeline::data_set_params_for(rig, 1.0);
+  REQUIRE(params.has_value());
+  params->turn.measure = true;
+  const TurnVisit& visit = turn_visit();
+  REQUIRE(visit.views.size() == 18);
+  core::pipeline::DataSetBuilder b(arena(), rig, *params);
+  // Each view at its odometry's heading.
+  const auto build_turn = [&] {
+    if (!b.begin()) return false;
+    for (std::size_t k = 0; k < visit.views.size(); ++k) {
+      if (!b.match(visit.views[k].left.view(), visit.views[k].right.view())) return false;
+      if (!b.extract()) return false;
+      const auto report = b.add(visit.plan.views[k].reported_deg);
+      if (!report) return false;
+      if (k > 0 && report->rotation.rotation_deg != b.view_rotations().back().rotation_deg) {
+        return false;
+      }
+    }
+    return b.finish().has_value();
+  };
+  bool ok = false;
+  MARVEL_REQUIRE_NO_ALLOCATIONS({ ok = build_turn(); });
+  REQUIRE(ok);
+  REQUIRE(b.view_rotations().size() == 18);
+  REQUIRE(b.view_headings().size() == 18);
+  // Per step (the last from view 17 back to view 0) the error of the rotation used.
+  int from_edges = 0, from_profiles = 0, closed = 0;
+  double max_measured = 0.0, max_closed = 0.0, max_heading = 0.0, max_odometry = 0.0;
+  for (std::size_t s = 0; s < 18; ++s) {
+    const double truth = s + 1 < 18
+                             ? visit.plan.views[s + 1].true_deg - visit.plan.views[s].true_deg
+                             : 360.0 - visit.plan.views[17].true_deg;
+    const core::features::ViewRotation& r = b.view_rotations()[s];
+    const double e = std::fabs(r.rotation_deg - truth);
+    switch (r.source) {
+      case core::features::RotationSource::edges: ++from_edges; break;
+      case core::features::RotationSource::profiles: ++from_profiles; break;
+      case core::features::RotationSource::loop_closure: ++closed; break;
+      case core::features::RotationSource::odometry: break;
+    }
+    if (r.measured) max_measured = std::max(max_measured, e);
+    if (!r.measured) max_closed = std::max(max_closed, e);
+    if (s + 1 < 18) {
+      const double odometry =
+          visit.plan.views[s + 1].reported_deg - visit.plan.views[s].reported_deg;
+      max_odometry = std::max(max_odometry, std::fabs(odometry - truth));
+      max_heading = std::max(
+          max_heading, std::fabs(b.view_headings()[s + 1] - visit.plan.views[s + 1].true_deg));
+    }
+  }
+  std::printf(
+      "[pipeline] robot turning, corridor 9 visit 1: %d steps from edges, %d from profiles, %d "
+      "by the loop closure (residual %.3f deg); |error| measured max %.3f, closed max %.3f, "
+      "odometry alone max %.3f; view headings max %.3f deg\n",
+      from_edges, from_profiles, closed, b.loop_closure().residual_deg, max_measured, max_closed,
+      max_odometry, max_heading);
+  CHECK(from_edges >= 3);
+  CHECK(from_profiles >= 3);
+  CHECK(closed >= 1);
+  CHECK(from_edges + from_profiles + closed == 18);
+  CHECK(b.loop_closure().consistent);
+  CHECK(b.loop_closure().corrected == static_cast<std::uint32_t>(closed));
+  CHECK(b.loop_closure().steps == 18);
+  CHECK(max_measured <= 0.2);
+  CHECK(max_closed <= 1.5);
+  CHECK(max_heading <= 1.5);
+  CHECK(b.view_headings()[0] == 0.0);
+  // The edges of each view were rotated by its heading once: same data set on a second run.
+  const std::vector<core::features::DataPoint> first(b.data_set().begin(), b.data_set().end());
+  CHECK(first.size() >= 5);
+  REQUIRE(b.finish().has_value());  // a second finish() only projects again
+  REQUIRE(b.data_set().size() == first.size());
+  CHECK(std::memcmp(b.data_set().data(), first.data(),
+                    first.size() * sizeof(core::features::DataPoint)) == 0);
+  CHECK(b.add(0.0).error() == core::Error::invalid_argument);  // after finish()
+
+  // Without the loop closure the headings are the sums of the rotations as measured, and
+  // the unmeasured steps keep their odometry.
+  params->turn.close_loop = false;
+  core::pipeline::DataSetBuilder open(arena(), rig, *params);
+  REQUIRE(open.begin().has_value());
+  for (std::size_t k = 0; k < visit.views.size(); ++k) {
+    REQUIRE(open.match(visit.views[k].left.view(), visit.views[k].right.view()).has_value());
+    REQUIRE(open.extract().has_value());
+    REQUIRE(open.add(visit.plan.views[k].reported_deg).has_value());
+  }
+  REQUIRE(open.finish().has_value());
+  REQUIRE(open.view_rotations().size() == 17);
+  CHECK(open.loop_closure().steps == 0);
+  double heading = 0.0;
+  int odometry = 0;
+  for (std::size_t s = 0; s < 17; ++s) {
+    heading += open.view_rotations()[s].rotation_deg;
+    CHECK(open.view_headings()[s + 1] == Approx(heading).margin(1e-9));
+    if (open.view_rotations()[s].source == core::features::RotationSource::odometry) ++odometry;
+  }
+  CHECK(odometry == closed);
+
+  // Bad turning parameters are caught at begin().
+  for (int which = 0; which < 3; ++which) {
+    core::pipeline::DataSetParams p = *params;
+    if (which == 0) p.turn.rotation.odometry_tolerance_deg = -1.0;
+    if (which == 1) p.turn.rotation.profile.bin_deg = 0.0;
+    if (which == 2) p.turn.closure.full_turn_deg = 0.0;
+    core::pipeline::DataSetBuilder bad(arena(), rig, p);
+    CHECK(bad.begin().error() == core::Error::invalid_argument);
+  }
 }

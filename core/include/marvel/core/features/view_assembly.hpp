@@ -98,6 +98,9 @@ enum class RotationSource : std::uint8_t {
   edges,     ///< Interval matching of significant vertical edges.
   profiles,  ///< Correlation of the zero-crossing profiles.
   odometry,  ///< Not measured: the odometry's rotation.
+  /// Not measured: the odometry's rotation rescaled so that the steps of a full turn sum to the
+  /// full turn (close_turn_loop).
+  loop_closure,
 };
 
 /// The measured rotation between two successive views.
@@ -245,5 +248,65 @@ struct IntervalMatchScratch {
     const ViewProfile* previous_profile, const ViewProfile* current_profile, const StereoRig& rig,
     double odometry_rotation_deg, const IntervalMatchParams& params,
     IntervalMatchScratch scratch) noexcept;
+
+/// Parameters of the loop closure of a robot turning in place through a full circle (2.3.5; not
+/// in the thesis).
+struct LoopClosureParams {
+  /// What the steps of one full turn sum to, degrees: 360 for a left (counter-clockwise) turn,
+  /// -360 for a right one.
+  double full_turn_deg = 360.0;
+  /// Every step measured: a closure residual beyond this is inconsistent (a wrong measurement;
+  /// the measured steps of the rendered sequences sum to within 0.3 deg of a full turn).
+  double max_residual_deg = 1.0;
+  /// Some steps unmeasured: a change of an unmeasured step's odometry rotation beyond this is
+  /// inconsistent (a wrong measurement, or odometry worse than the measurement's own search
+  /// window, IntervalMatchParams::odometry_tolerance_deg).
+  double max_correction_deg = 5.0;
+};
+
+/// What close_turn_loop found and did.
+struct LoopClosure {
+  std::uint32_t steps = 0;
+  std::uint32_t measured = 0;   ///< Steps with `measured` true (kept as they are).
+  std::uint32_t corrected = 0;  ///< Unmeasured steps given their share of the residual.
+  double measured_sum_deg = 0.0;
+  /// full_turn_deg minus the sum of every step's rotation as given (measured steps and the
+  /// odometry of the unmeasured ones): with every step measured, the consistency figure of the
+  /// measurements; otherwise what the unmeasured steps share.
+  double residual_deg = 0.0;
+  /// Largest |change| made (or, when inconsistent, that would have been made) to an unmeasured
+  /// step's rotation; 0 when every step is measured.
+  double max_correction_deg = 0.0;
+  /// False: |residual_deg| > max_residual_deg (all measured) or max_correction_deg above its
+  /// limit; then no step is changed.
+  bool consistent = true;
+};
+
+/// Loop closure of a robot turning in place through a full circle: `steps` are the view-to-view
+/// rotations of the whole turn, the step from the last view back to the first included, so they
+/// sum to full_turn_deg. The measured steps are kept; the unmeasured ones (`measured` false,
+/// rotation_deg their odometry) share the remaining angle (full_turn_deg minus the measured sum)
+/// in proportion to their odometry rotations: one unmeasured step becomes exact up to the sum
+/// of the measurement errors, several keep the ratios of their odometry (wheel slip scales a
+/// turn). Changed steps get source loop_closure (`measured` stays false). With every step
+/// measured nothing changes and the residual is the consistency figure. An inconsistent closure
+/// is reported (`consistent` false) and changes nothing. O(steps), no storage. Errors:
+/// invalid_argument for no steps, a non-finite rotation, bad parameters, or an unmeasured step
+/// whose odometry rotation is zero or turns against full_turn_deg (no weight).
+[[nodiscard]] Result<LoopClosure> close_turn_loop(std::span<ViewRotation> steps,
+                                                  const LoopClosureParams& params) noexcept;
+
+/// The step from the last view of a full turn back to the first, measured as
+/// measure_view_rotation_or_odometry does (last view's edges and profile as the previous ones,
+/// the first view's as the current ones). Its odometry rotation is full_turn_deg minus the
+/// rotations of `steps` (the turn's steps so far), and its search window
+/// odometry_tolerance_deg x sqrt(1 + the unmeasured steps among them) (at most 45 deg): their
+/// odometry errors add up in that prediction. Not measured: `rotation_deg` is that prediction,
+/// `measured` false (invalid_argument in `why` for non-finite steps or bad parameters).
+[[nodiscard]] ViewRotation measure_closing_rotation(
+    std::span<const ViewRotation> steps, std::span<const ImageEdge> last_edges,
+    std::span<const ImageEdge> first_edges, const ViewProfile* last_profile,
+    const ViewProfile* first_profile, const StereoRig& rig, const IntervalMatchParams& params,
+    const LoopClosureParams& closure, IntervalMatchScratch scratch) noexcept;
 
 }  // namespace marvel::core::features

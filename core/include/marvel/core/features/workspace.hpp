@@ -52,6 +52,17 @@ struct FeaturesWorkspace {
   std::array<SignedBearing, kMaxImageEdges> previous_bearings{};
   std::array<SignedBearing, kMaxImageEdges> current_bearings{};
   std::array<IntervalCandidate, kMaxIntervalCandidates> candidates{};
+  /// Robot turning in place (2.3.5): the first view's image edges (for the step from the last
+  /// view back to the first), and the zero-crossing profiles of the first, previous and current
+  /// left images (the profile match when too few edges agree; about 96 KB each).
+  FixedVector<ImageEdge, kMaxImageEdges> first_image_edges;
+  ViewProfile first_profile{};
+  ViewProfile previous_profile{};
+  ViewProfile current_profile{};
+  /// Per view of one data set: the heading the caller gave (turntable position or odometry)
+  /// and the rotation from the previous view (the last one: from the last view to the first).
+  FixedVector<double, P.max_views> view_headings;
+  FixedVector<ViewRotation, P.max_views> view_rotations;
   /// Vertical edges of all views of one data set, in the first view's frame.
   FixedVector<VerticalEdge, P.max_vertical_edges> data_set_edges;
   std::array<GridCell, kMaxGridCells> grid_cells{};

@@ -33,6 +33,26 @@ enum class PointPosition : std::uint8_t {
   feature_mean,
 };
 
+/// Robot turning in place (2.3.5): each view's rotation from the previous one measured from
+/// the left images instead of taken from the odometry.
+struct TurnParams {
+  /// Off (turntable): each view's heading is the one add() is given. On: add() is given the
+  /// odometry's heading, and the rotation from the previous view is measured from the
+  /// significant vertical edges of the two left images, else from their zero-crossing profiles,
+  /// else left to the odometry (features::measure_view_rotation_or_odometry); finish() closes
+  /// the loop (close_loop) and places every view at the sum of the rotations before it.
+  bool measure = false;
+  /// The views cover one full turn (the board's views x step_angle_deg = 360): finish() also
+  /// measures the step from the last view back to the first (its odometry rotation is the full
+  /// turn minus the rotations so far), then shares what the measured steps leave of the full
+  /// turn among the unmeasured ones (features::close_turn_loop). An inconsistent closure
+  /// changes nothing and is reported (DataSetBuilder::loop_closure()).
+  bool close_loop = true;
+  features::ImageEdgeParams image_edges{};
+  features::IntervalMatchParams rotation{};
+  features::LoopClosureParams closure{};
+};
+
 /// Parameters of every stage of the chain, thesis defaults except point_position.
 struct DataSetParams {
   stereo::EdgeParams edges{};
@@ -49,6 +69,7 @@ struct DataSetParams {
   /// initial alignment. 10 ft is the thesis' locality of the line finding (5.1.1: point pairs at
   /// most 10 ft apart); it keeps every in-room edge of the simulated tour.
   double max_position_uncertainty_ft = 10.0;
+  TurnParams turn{};
 };
 
 /// The floor data set of `edges` (4.2-4.4): features::build_floor_data_set() with `grid`, then
@@ -73,12 +94,20 @@ struct ViewReport {
   std::uint32_t matched_edgels = 0;
   std::uint32_t vertical_edges = 0;   ///< Added to the data set.
   std::uint32_t uncertain_edges = 0;  ///< Left out (DataSetParams::max_position_uncertainty_ft).
+  /// The heading given to add(); with TurnParams::measure the sum of the rotations so far
+  /// (finish() may still change it by the loop closure: view_headings()).
   double heading_deg = 0.0;
+  /// TurnParams::measure: the rotation from the previous view (view 0: none, rotation 0,
+  /// `measured` false), and the image edges of the view's left image.
+  features::ViewRotation rotation{0.0, false, features::RotationSource::odometry};
+  features::ImageEdgeStats image_edges{};
 };
 
 /// Builds one data set in an arena's storage. Usage: begin(); for each view match(),
 /// extract(), add() (the caller times each step: the core reads no clock); finish(). Every step
 /// works in the arena only, so the chain allocates nothing. Not thread-safe (one arena).
+/// The data set's edges stay in their own view's frame until finish() rotates each by its
+/// view's heading (so the loop closure of a robot's turn can still move the views).
 class DataSetBuilder {
  public:
   /// Views into `arena` (which must outlive the builder). The parameters are validated by
@@ -91,7 +120,16 @@ class DataSetBuilder {
         stereo_(arena.stereo.view()),
         matches_(arena.matches),
         vertical_scratch_(arena.features.vertical_edge_scratch()),
+        interval_scratch_(arena.features.interval_match_scratch()),
         view_edges_(arena.features.view_edges),
+        first_image_edges_(arena.features.first_image_edges),
+        previous_image_edges_(arena.features.previous_image_edges),
+        current_image_edges_(arena.features.current_image_edges),
+        first_profile_(arena.features.first_profile),
+        previous_profile_(arena.features.previous_profile),
+        current_profile_(arena.features.current_profile),
+        view_headings_(arena.features.view_headings),
+        view_rotations_(arena.features.view_rotations),
         data_set_edges_(arena.features.data_set_edges),
         grid_cells_(arena.features.grid_cells),
         data_set_(arena.features.data_set) {}
@@ -104,13 +142,34 @@ class DataSetBuilder {
   [[nodiscard]] Result<void> match(ConstImageU8 left, ConstImageU8 right) noexcept;
   /// Step 2: the view's significant vertical edges (2.3.4), in its own frame.
   [[nodiscard]] Result<void> extract() noexcept;
-  /// Step 3: the view's edges rotated by its heading (degrees counter-clockwise from the first
-  /// view, 2.3.5) into the data set. Returns the view's report.
+  /// Step 3: the view's edges, tagged with the view's index, into the data set, to be rotated
+  /// by its heading (degrees counter-clockwise from the first view, 2.3.5). With
+  /// TurnParams::measure `heading_deg` is the odometry's, and the rotation from the previous
+  /// view is measured here (left-image edges and profile of the matched pair). Returns the
+  /// view's report. Errors: invalid_argument (before begin(), after finish(), a non-finite
+  /// heading), capacity_exceeded beyond the profile's max_views.
   [[nodiscard]] Result<ViewReport> add(double heading_deg) noexcept;
 
-  /// Projects the data set's edges to the floor grid (4.2-4.4) with build_data_set(). Empty
-  /// sets are valid (the stats say so); errors from the grid stage are passed on.
+  /// Places the views (TurnParams::measure: the closing step and the loop closure first),
+  /// rotates the data set's edges into the first view's frame and projects them to the floor
+  /// grid (4.2-4.4) with build_data_set(). Empty sets are valid (the stats say so); errors from
+  /// the grid stage are passed on. A second call only projects again.
   [[nodiscard]] Result<features::FloorGridStats> finish() noexcept;
+
+  /// Heading of each view added, degrees from the first view: after finish() the ones the data
+  /// set was built with.
+  [[nodiscard]] std::span<const double> view_headings() const noexcept {
+    return view_headings_.items();
+  }
+  /// TurnParams::measure: per view k >= 1 the rotation from view k - 1 at index k - 1, and
+  /// after finish() with close_loop the step from the last view back to the first at the end
+  /// (loop closure applied).
+  [[nodiscard]] std::span<const features::ViewRotation> view_rotations() const noexcept {
+    return view_rotations_.items();
+  }
+  /// The loop closure of the last finish() (TurnParams::measure and close_loop with at least
+  /// two views; otherwise steps 0).
+  [[nodiscard]] const features::LoopClosure& loop_closure() const noexcept { return closure_; }
 
   /// The data set of the last finish(): what recognition consumes.
   [[nodiscard]] std::span<const features::DataPoint> data_set() const noexcept {
@@ -136,13 +195,28 @@ class DataSetBuilder {
   stereo::StereoWorkspaceView stereo_;
   Bounded<MatchedEdgel>& matches_;
   features::VerticalEdgeScratch vertical_scratch_;
+  features::IntervalMatchScratch interval_scratch_;
   Bounded<features::VerticalEdge>& view_edges_;
+  Bounded<features::ImageEdge>& first_image_edges_;
+  Bounded<features::ImageEdge>& previous_image_edges_;
+  Bounded<features::ImageEdge>& current_image_edges_;
+  features::ViewProfile& first_profile_;
+  features::ViewProfile& previous_profile_;
+  features::ViewProfile& current_profile_;
+  Bounded<double>& view_headings_;
+  Bounded<features::ViewRotation>& view_rotations_;
   Bounded<features::VerticalEdge>& data_set_edges_;
   std::span<features::GridCell> grid_cells_;
   Bounded<features::DataPoint>& data_set_;
   ViewReport current_{};
+  features::LoopClosure closure_{};
+  double previous_reported_deg_ = 0.0;  ///< The heading add() was given for the last view.
   std::uint32_t views_ = 0;
   bool begun_ = false;
+  bool placed_ = false;  ///< finish() has rotated the edges into the first view's frame.
+
+  [[nodiscard]] Result<void> measure_rotation(double heading_deg) noexcept;
+  void close_loop() noexcept;
 };
 
 }  // namespace marvel::core::pipeline
