@@ -1,4 +1,5 @@
-// Benchmark: ms for one whole 8-view 288x227 data set, images to floor grid, per stage.
+// Benchmark: ms for one whole 8-view 288x227 data set, images to floor grid, per stage; what a
+// robot turning in place adds to an 18-view one (rotation from edges, profiles, loop closure).
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -38,8 +39,19 @@ struct Times {
   double vertical = 0.0;  ///< Vertical edges (2.3.4).
   double assembly = 0.0;  ///< Rotation into the first view's frame (2.3.5).
   double grid = 0.0;      ///< Floor data set (Ch. 4).
-  double turn = 0.0;      ///< Robot-turning extra: left-image edges and interval matching.
   [[nodiscard]] double total() const { return matcher + vertical + assembly + grid; }
+};
+
+/// Robot-turning extras of one 18-view data set, ms.
+struct TurnTimes {
+  double image_edges = 0.0;    ///< Left-image vertical edges, every view.
+  double edge_match = 0.0;     ///< Interval matching of the edges, every step.
+  double profiles = 0.0;       ///< Zero-crossing profiles over every scale, every view.
+  double profile_match = 0.0;  ///< Profile match, every step (the worst case).
+  double closure = 0.0;        ///< Closing step, loop closure, copies into the slots.
+  [[nodiscard]] double total() const {
+    return image_edges + edge_match + profiles + profile_match + closure;
+  }
 };
 
 double median_of(std::vector<double> v) {
@@ -111,22 +123,6 @@ TEST_CASE("benchmark: one 8-view 288x227 data set from images to the floor grid"
                      static_cast<std::uint16_t>(k), a.features.data_set_edges)
                      .has_value();
       t.assembly += now_ms() - t0;
-      // What a robot turning in place adds per view (not part of the turntable total).
-      const std::size_t finest = ms->scales - 1;
-      t0 = now_ms();
-      a.features.current_image_edges.clear();
-      ok = ok && core::features::extract_image_edges(
-                     a.stereo.left_points(finest), a.stereo.left_contours(finest),
-                     a.stereo.point_disparities(finest), rig, core::features::ImageEdgeParams{},
-                     a.features.vertical_edge_scratch(), a.features.current_image_edges)
-                     .has_value();
-      if (k > 0) {
-        (void)core::features::measure_view_rotation_or_odometry(
-            a.features.previous_image_edges.items(), a.features.current_image_edges.items(), rig,
-            45.0, core::features::IntervalMatchParams{}, a.features.interval_match_scratch());
-      }
-      a.features.previous_image_edges = a.features.current_image_edges;
-      t.turn += now_ms() - t0;
     }
     const double t0 = now_ms();
     ok = ok && core::features::build_floor_data_set(a.features.data_set_edges.items(),
@@ -158,10 +154,126 @@ TEST_CASE("benchmark: one 8-view 288x227 data set from images to the floor grid"
       "(thread CPU time), median of %d runs:\n"
       "        total %.1f ms; goal %.0f ms; ratio to goal %.2f\n"
       "        edges %.1f ms, matching %.1f ms (matcher run %.1f ms minus the edges timed "
-      "apart), vertical edges %.2f ms, assembly %.3f ms, grid %.3f ms\n"
-      "        robot-turning extra (left-image edges + interval matching, 8 views): %.2f ms\n",
+      "apart), vertical edges %.2f ms, assembly %.3f ms, grid %.3f ms\n",
       runs, total, kGoalMs, total / kGoalMs, edges, matcher_ms - edges, matcher_ms,
-      med(&Times::vertical), med(&Times::assembly), med(&Times::grid), med(&Times::turn));
+      med(&Times::vertical), med(&Times::assembly), med(&Times::grid));
+
+  // What a robot turning in place adds (DataSetParams::turn.measure), on the 18-view
+  // robot-turning sequence of the same room: per view the left image's edges and zero-crossing
+  // profile, per step the interval match and (every step, the worst case) the profile match,
+  // then the step back to the first view and the loop closure. The matcher's run is the
+  // turntable's figure (per view) and is not timed here.
+  const auto turn_plan =
+      sim::world::acquisition_plan(sim::world::AcquisitionMode::robot_turn, 18, 23u);
+  const auto turn_views =
+      sim::world::render_visit(*state, rig, sim::world::RenderOptions{}, turn_plan, 24u);
+  REQUIRE(turn_views.has_value());
+  REQUIRE(turn_views->size() == 18);
+  const core::features::IntervalMatchParams turn;
+  std::size_t profile_measured = 0;
+  std::size_t edges_measured = 0;
+  std::vector<core::features::ViewRotation> rotations;
+  rotations.reserve(turn_views->size());
+  core::features::LoopClosure last_closure;
+  const auto turning = [&] {
+    TurnTimes t;
+    rotations.clear();
+    for (std::size_t k = 0; k < turn_views->size(); ++k) {
+      a.matches.clear();
+      const auto ms =
+          matcher.run((*turn_views)[k].left.view(), (*turn_views)[k].right.view(), ws, a.matches);
+      ok = ok && ms.has_value();
+      if (!ms) return t;
+      const double odometry =
+          k > 0 ? turn_plan.views[k].reported_deg - turn_plan.views[k - 1].reported_deg : 0.0;
+      const std::size_t finest = ms->scales - 1;
+      double t0 = now_ms();
+      a.features.current_image_edges.clear();
+      ok = ok && core::features::extract_image_edges(
+                     a.stereo.left_points(finest), a.stereo.left_contours(finest),
+                     a.stereo.point_disparities(finest), rig, core::features::ImageEdgeParams{},
+                     a.features.vertical_edge_scratch(), a.features.current_image_edges)
+                     .has_value();
+      t.image_edges += now_ms() - t0;
+      t0 = now_ms();
+      if (k > 0) {
+        const auto r = core::features::measure_view_rotation(
+            a.features.previous_image_edges.items(), a.features.current_image_edges.items(), rig,
+            odometry, turn, a.features.interval_match_scratch());
+        if (r) ++edges_measured;
+        rotations.push_back(r ? *r
+                              : core::features::ViewRotation{
+                                    odometry, false, core::features::RotationSource::odometry});
+      }
+      t.edge_match += now_ms() - t0;
+      t0 = now_ms();
+      ok = ok && core::features::build_view_profile(a.stereo.left_points(0), rig, turn.profile,
+                                                    a.features.current_profile)
+                     .has_value();
+      for (std::size_t s = 1; s < ms->scales; ++s) {
+        ok = ok && core::features::add_to_view_profile(a.stereo.left_points(s), rig, turn.profile,
+                                                       a.features.current_profile)
+                       .has_value();
+      }
+      t.profiles += now_ms() - t0;
+      t0 = now_ms();
+      if (k > 0) {
+        const auto p = core::features::measure_view_rotation_from_profiles(
+            a.features.previous_profile, a.features.current_profile, odometry, turn);
+        if (p) ++profile_measured;
+        if (p && !rotations.back().measured) rotations.back() = *p;
+      }
+      t.profile_match += now_ms() - t0;
+      t0 = now_ms();
+      if (k == 0) {
+        a.features.first_image_edges = a.features.current_image_edges;
+        a.features.first_profile = a.features.current_profile;
+      }
+      a.features.previous_image_edges = a.features.current_image_edges;
+      a.features.previous_profile = a.features.current_profile;
+      t.closure += now_ms() - t0;  // the slots' copies
+    }
+    const double t0 = now_ms();
+    rotations.push_back(core::features::measure_closing_rotation(
+        rotations, a.features.previous_image_edges.items(), a.features.first_image_edges.items(),
+        &a.features.previous_profile, &a.features.first_profile, rig, turn,
+        core::features::LoopClosureParams{}, a.features.interval_match_scratch()));
+    const auto closure = core::features::close_turn_loop(rotations, {});
+    ok = ok && closure.has_value();
+    t.closure += now_ms() - t0;
+    if (closure) last_closure = *closure;
+    return t;
+  };
+  (void)turning();  // warm-up
+  REQUIRE(ok);
+  std::vector<TurnTimes> turn_times;
+  for (int i = 0; i < runs; ++i) turn_times.push_back(turning());
+  REQUIRE(ok);
+  const auto turn_med = [&](double TurnTimes::*field) {
+    std::vector<double> v;
+    for (const TurnTimes& t : turn_times) v.push_back(t.*field);
+    return median_of(v);
+  };
+  std::vector<double> turn_totals;
+  for (const TurnTimes& t : turn_times) turn_totals.push_back(t.total());
+  const double turn_total = median_of(turn_totals);
+  const double views = 18.0;
+  std::printf(
+      "        robot turning, 18-view sequence of the same room, extra per data set: %.2f ms "
+      "(%.2f ms per view, %.0f %% of a turntable view's %.2f ms): left-image edges %.2f ms, "
+      "interval matching %.2f ms, zero-crossing profiles %.2f ms (%.2f ms per view), profile "
+      "match of every step %.2f ms (%.2f ms per step), closing step + loop closure + slot "
+      "copies %.2f ms; %zu of %zu steps measured from edges, %zu from profiles (every step "
+      "tried), loop closure residual %.3f deg (%u of %u steps measured)\n",
+      turn_total, turn_total / views, 100.0 * (turn_total / views) / (total / 8.0), total / 8.0,
+      turn_med(&TurnTimes::image_edges), turn_med(&TurnTimes::edge_match),
+      turn_med(&TurnTimes::profiles), turn_med(&TurnTimes::profiles) / views,
+      turn_med(&TurnTimes::profile_match), turn_med(&TurnTimes::profile_match) / (views - 1.0),
+      turn_med(&TurnTimes::closure), edges_measured / static_cast<std::size_t>(runs + 1),
+      static_cast<std::size_t>(views - 1.0), profile_measured / static_cast<std::size_t>(runs + 1),
+      last_closure.residual_deg, last_closure.measured, last_closure.steps);
+  CHECK(turn_total > 0.0);
+  CHECK(edges_measured > 0);
   const std::size_t used = max_matches * sizeof(core::MatchedEdgel) +
                            a.features.data_set_edges.size() * sizeof(core::features::VerticalEdge) +
                            a.features.data_set.size() * sizeof(core::features::DataPoint);
