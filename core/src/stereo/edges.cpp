@@ -114,6 +114,15 @@ constexpr std::array<std::uint64_t, 256> kSpreadBits = [] {
   return t;
 }();
 
+/// Set bits of each byte value.
+constexpr std::array<std::uint8_t, 256> kByteBitCount = [] {
+  std::array<std::uint8_t, 256> t{};
+  for (unsigned b = 0; b < 256; ++b) {
+    for (unsigned i = 0; i < 8; ++i) t[b] = static_cast<std::uint8_t>(t[b] + ((b >> i) & 1u));
+  }
+  return t;
+}();
+
 /// Set bits of a word (written out: the baseline instruction set has no population count, and
 /// the compiler's fallback is a library call the core may not make).
 constexpr std::uint32_t bit_count(std::uint64_t v) noexcept {

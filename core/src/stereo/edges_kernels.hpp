@@ -94,10 +94,83 @@ void smooth_rows(ConstImageU8 image, const GaussKernel& k, float shift,
   }
 }
 
-/// second_x row y = G * smooth_x along the columns (borders replicated).
-void smooth_column_row(const EdgeScratch& s, const GaussKernel& k, int y, int w, int h) noexcept {
+/// Two output rows of the column pass at once, sharing their loads: with lo[t] the input row
+/// y - t and hi[t] the row y + 1 + t (t = 0..radius, clamped to the image), row y is
+/// taps[0] * lo[0] + sum_t taps[t] * (lo[t] + hi[t - 1]) and row y + 1 is
+/// taps[0] * hi[0] + sum_t taps[t] * (lo[t - 1] + hi[t]): each input row is loaded once per
+/// tap for both sums, each sum formed in symmetric_fir's order (the same bytes).
+void symmetric_fir_two_rows(float* __restrict out0, float* __restrict out1, const float* const* lo,
+                            const float* const* hi, const GaussKernel& k, int n) noexcept {
+  const float g0 = k.taps[0];
+  constexpr int kBlock = 2 * kLanes;
+  int x = 0;
+  for (; x + kBlock <= n; x += kBlock) {
+    FV pl0 = load_fv(lo[0] + x), pl1 = load_fv(lo[0] + x + kLanes);
+    FV ph0 = load_fv(hi[0] + x), ph1 = load_fv(hi[0] + x + kLanes);
+    FV a0 = g0 * pl0, a1 = g0 * pl1;
+    FV b0 = g0 * ph0, b1 = g0 * ph1;
+    for (int t = 1; t <= k.radius; ++t) {
+      const float gt = k.taps[static_cast<std::size_t>(t)];
+      const FV l0 = load_fv(lo[t] + x), l1 = load_fv(lo[t] + x + kLanes);
+      const FV h0 = load_fv(hi[t] + x), h1 = load_fv(hi[t] + x + kLanes);
+      a0 = a0 + gt * (l0 + ph0);
+      a1 = a1 + gt * (l1 + ph1);
+      b0 = b0 + gt * (pl0 + h0);
+      b1 = b1 + gt * (pl1 + h1);
+      pl0 = l0;
+      pl1 = l1;
+      ph0 = h0;
+      ph1 = h1;
+    }
+    std::memcpy(out0 + x, &a0, sizeof a0);
+    std::memcpy(out0 + x + kLanes, &a1, sizeof a1);
+    std::memcpy(out1 + x, &b0, sizeof b0);
+    std::memcpy(out1 + x + kLanes, &b1, sizeof b1);
+  }
+  for (; x + kLanes <= n; x += kLanes) {
+    FV pl = load_fv(lo[0] + x), ph = load_fv(hi[0] + x);
+    FV a = g0 * pl, b = g0 * ph;
+    for (int t = 1; t <= k.radius; ++t) {
+      const float gt = k.taps[static_cast<std::size_t>(t)];
+      const FV l = load_fv(lo[t] + x), hv = load_fv(hi[t] + x);
+      a = a + gt * (l + ph);
+      b = b + gt * (pl + hv);
+      pl = l;
+      ph = hv;
+    }
+    std::memcpy(out0 + x, &a, sizeof a);
+    std::memcpy(out1 + x, &b, sizeof b);
+  }
+  for (; x < n; ++x) {
+    float pl = lo[0][x], ph = hi[0][x];
+    float a = g0 * pl, b = g0 * ph;
+    for (int t = 1; t <= k.radius; ++t) {
+      const float gt = k.taps[static_cast<std::size_t>(t)];
+      const float l = lo[t][x], hv = hi[t][x];
+      a = a + gt * (l + ph);
+      b = b + gt * (pl + hv);
+      pl = l;
+      ph = hv;
+    }
+    out0[x] = a;
+    out1[x] = b;
+  }
+}
+
+/// second_x rows y and y + 1 (the last row alone when y + 1 is past it) = G * smooth_x along
+/// the columns (borders replicated).
+void smooth_column_rows(const EdgeScratch& s, const GaussKernel& k, int y, int w, int h) noexcept {
   std::array<const float*, kTaps> lo{};
   std::array<const float*, kTaps> hi{};
+  if (y + 1 < h) {
+    for (int t = 0; t <= k.radius; ++t) {
+      lo[static_cast<std::size_t>(t)] = s.smooth_x.row(std::max(y - t, 0)).data();
+      hi[static_cast<std::size_t>(t)] = s.smooth_x.row(std::min(y + 1 + t, h - 1)).data();
+    }
+    symmetric_fir_two_rows(s.second_x.row(y).data(), s.second_x.row(y + 1).data(), lo.data(),
+                           hi.data(), k, w);
+    return;
+  }
   for (int t = 1; t <= k.radius; ++t) {
     lo[static_cast<std::size_t>(t)] = s.smooth_x.row(std::max(y - t, 0)).data();
     hi[static_cast<std::size_t>(t)] = s.smooth_x.row(std::min(y + t, h - 1)).data();
@@ -180,12 +253,11 @@ struct RowBits {
   BitWord* le_down;   ///< |v(x, y)| <= |v(x, y + 1)| (written when row y + 1 is known).
 };
 
-/// The kLanes bits of pixels x.. (x a multiple of 8) into a plane (bit planes are
-/// byte-addressed, little-endian words).
-[[gnu::always_inline]] inline void put_lanes(BitWord* plane, int x, unsigned bits) noexcept {
-  for (int i = 0; i < kLanes / 8; ++i) {
-    reinterpret_cast<unsigned char*>(plane)[x / 8 + i] = static_cast<unsigned char>(bits >> 8 * i);
-  }
+/// Set bits among the kLanes low bits of `bits` (a table lookup per byte).
+[[gnu::always_inline]] inline std::uint32_t lane_count(unsigned bits) noexcept {
+  std::uint32_t n = 0;
+  for (int i = 0; i < kLanes / 8; ++i) n += kByteBitCount[(bits >> 8 * i) & 0xffu];
+  return n;
 }
 
 /// Byte i of dst = bit i of `bits` + 2 * bit i of `bits2`, for i < kLanes (eight bytes per
@@ -200,41 +272,46 @@ struct RowBits {
 }
 
 /// big, nonneg and le_right of row `m` into `b`, and le_down of the row above (`up`, pixels
-/// of row `u`) when `up` is given. Lanes of 8 pixels, then the tail pixel by pixel.
+/// of row `u`) when `up` is given. A word at a time: its lanes of 8 pixels, then the tail pixel
+/// by pixel, each word stored once.
 void row_bits(const float* __restrict m, const float* __restrict u, int w, float dead_zone,
               const RowBits& b, BitWord* up_le_down, int words) noexcept {
-  for (int i = 0; i < words; ++i) {
-    b.big[i] = 0;
-    b.nonneg[i] = 0;
-    b.le_right[i] = 0;
-    if (up_le_down != nullptr) up_le_down[i] = 0;
-  }
   IV next_lane;  // lane i + 1, the last lane itself (a vector ending the row has no right pixel)
   for (int i = 0; i < kLanes; ++i) next_lane[i] = std::min(i + 1, kLanes - 1);
-  int x = 0;
-  for (; x + kLanes <= w; x += kLanes) {
-    const FV c = load_fv(m + x);
-    const FV ac = abs_of(c);
-    put_lanes(b.big, x, lane_bits(IV(ac > dead_zone)));
-    put_lanes(b.nonneg, x, lane_bits(IV(c >= 0.0f)));
-    const bool inner = x + kLanes < w;
-    const FV r = inner ? load_fv(m + x + 1) : __builtin_shuffle(c, next_lane);
-    const unsigned last = inner ? 0u : 1u << (kLanes - 1);
-    put_lanes(b.le_right, x, lane_bits(IV(ac <= abs_of(r))) & ~last);
-    if (up_le_down != nullptr) {
-      put_lanes(up_le_down, x, lane_bits(IV(abs_of(load_fv(u + x)) <= ac)));
+  for (int i = 0; i < words; ++i) {
+    std::uint64_t big = 0, nonneg = 0, le_right = 0, le_down = 0;
+    const int x0 = 64 * i;
+    const int x1 = std::min(x0 + 64, w);
+    int x = x0;
+    for (; x + kLanes <= x1; x += kLanes) {
+      const int at = x - x0;
+      const FV c = load_fv(m + x);
+      const FV ac = abs_of(c);
+      big |= static_cast<std::uint64_t>(lane_bits(IV(ac > dead_zone))) << at;
+      nonneg |= static_cast<std::uint64_t>(lane_bits(IV(c >= 0.0f))) << at;
+      const bool inner = x + kLanes < w;
+      const FV r = inner ? load_fv(m + x + 1) : __builtin_shuffle(c, next_lane);
+      const unsigned last = inner ? 0u : 1u << (kLanes - 1);
+      le_right |= static_cast<std::uint64_t>(lane_bits(IV(ac <= abs_of(r))) & ~last) << at;
+      if (up_le_down != nullptr) {
+        le_down |= static_cast<std::uint64_t>(lane_bits(IV(abs_of(load_fv(u + x)) <= ac))) << at;
+      }
     }
-  }
-  for (; x < w; ++x) {
-    const float c = m[x];
-    const float ac = abs_of(c);
-    const auto bit = [&](BitWord* plane, bool on) {
-      plane[x / 64] |= static_cast<std::uint64_t>(on ? 1 : 0) << (x % 64);
-    };
-    bit(b.big, ac > dead_zone);
-    bit(b.nonneg, c >= 0.0f);
-    if (x + 1 < w) bit(b.le_right, ac <= abs_of(m[x + 1]));
-    if (up_le_down != nullptr) bit(up_le_down, abs_of(u[x]) <= ac);
+    for (; x < x1; ++x) {
+      const float c = m[x];
+      const float ac = abs_of(c);
+      const int at = x - x0;
+      big |= static_cast<std::uint64_t>(ac > dead_zone ? 1 : 0) << at;
+      nonneg |= static_cast<std::uint64_t>(c >= 0.0f ? 1 : 0) << at;
+      if (x + 1 < w) le_right |= static_cast<std::uint64_t>(ac <= abs_of(m[x + 1]) ? 1 : 0) << at;
+      if (up_le_down != nullptr) {
+        le_down |= static_cast<std::uint64_t>(abs_of(u[x]) <= ac ? 1 : 0) << at;
+      }
+    }
+    b.big[i] = big;
+    b.nonneg[i] = nonneg;
+    b.le_right[i] = le_right;
+    if (up_le_down != nullptr) up_le_down[i] = le_down;
   }
 }
 
@@ -343,6 +420,8 @@ void classify_row(ConstImageF32 resp, int y, const Thresholds& t, const BitWord*
     std::memcpy(&four, reinterpret_cast<const unsigned char*>(cand) + x / 8, sizeof four);
     return static_cast<unsigned>(four >> (x % 8)) & ((1u << kLanes) - 1u);
   };
+  // Counts of the row's codes; a weak candidate is a candidate without a code.
+  std::uint32_t pos = 0, neg = 0, hor = 0;
   const auto scalar = [&](int x) {
     const float l = m[x > 0 ? x - 1 : x];
     const float c = m[x];
@@ -355,56 +434,40 @@ void classify_row(ConstImageF32 resp, int y, const Thresholds& t, const BitWord*
     pending[x] = static_cast<std::uint8_t>(b.positive | b.negative | b.horizontal);
     const int row_edge = t.subpixel && (b.positive | b.negative) != 0 ? 1 : 0;
     sub[x] = row_offset<float>(l, c, r, pair_ratio<float>(l, c), pair_ratio<float>(c, r), row_edge);
+    pos += b.positive;
+    neg += b.negative;
+    hor += b.horizontal;
   };
   scalar(0);
   int x = 1;
-  // q_prev lane kLanes - 1: the ratio of the pair (x - 1, x) for the next vector, when the
-  // previous vector computed it.
-  FV q_prev{};
-  bool have_prev = false;
+  // Every vector is computed in full, without branches on its candidates (about half the
+  // vectors of a real image hold one, at no predictable place). q_prev lane kLanes - 1: the
+  // ratio of the pair (x - 1, x) for the next vector.
   IV after_prev;
   for (int i = 0; i < kLanes; ++i) after_prev[i] = kLanes - 1 + i;
-  const FV zeros{};
+  FV q_prev{};
+  if (x + kLanes < w) q_prev[kLanes - 1] = pair_ratio<float>(m[0], m[1]);
   for (; x + kLanes < w; x += kLanes) {
     const unsigned bits = cand_bits(x);
-    if (bits == 0) {
-      std::memset(codes + x, 0, kLanes);
-      std::memset(pending + x, 0, kLanes);
-      std::memcpy(sub + x, &zeros, sizeof zeros);
-      have_prev = false;
-      continue;
-    }
     const FV l = load_fv(m + x - 1);
+    const FV c = load_fv(m + x);
     const FV r = load_fv(m + x + 1);
     const SlopeTests<FV> st = slope_tests<FV>(l, r, load_fv(u + x), load_fv(d + x), t);
     const CodeBits b =
         code_bits(bits, lane_bits(st.strong), lane_bits(st.horizontal), lane_bits(st.falling));
     spread_lanes(codes + x, b.positive | b.horizontal, b.negative | b.horizontal);
     spread_lanes(pending + x, b.positive | b.negative | b.horizontal, 0u);
+    pos += lane_count(b.positive);
+    neg += lane_count(b.negative);
+    hor += lane_count(b.horizontal);
     const unsigned row_edges = t.subpixel ? b.positive | b.negative : 0u;
-    if (row_edges == 0) {
-      std::memcpy(sub + x, &zeros, sizeof zeros);
-      have_prev = false;
-      continue;
-    }
-    const FV c = load_fv(m + x);
     const FV q_right = pair_ratio<FV>(c, r);
-    const FV q_left =
-        have_prev ? __builtin_shuffle(q_prev, q_right, after_prev) : pair_ratio<FV>(l, c);
+    const FV q_left = __builtin_shuffle(q_prev, q_right, after_prev);
     q_prev = q_right;
-    have_prev = true;
     const FV dx = row_offset<FV>(l, c, r, q_left, q_right, lanes_of(row_edges));
     std::memcpy(sub + x, &dx, sizeof dx);
   }
   for (; x < w; ++x) scalar(x);
-  // Counts of the row: codes by value, candidates from their bits (a weak one is a candidate
-  // without a code).
-  std::uint32_t pos = 0, neg = 0, hor = 0;
-  for (int i = 0; i < w; ++i) {
-    pos += codes[i] == 1 ? 1u : 0u;
-    neg += codes[i] == 2 ? 1u : 0u;
-    hor += codes[i] == 3 ? 1u : 0u;
-  }
   std::uint32_t candidates = 0;
   for (int i = 0; i < bit_plane_words(w); ++i) candidates += bit_count(cand[i]);
   n.positive += pos;
@@ -445,7 +508,7 @@ void filter_and_classify(ConstImageU8 image, const GaussKernel& k, float shift,
                  s.visited.row(y).data(), n);
   };
   for (int y = 0; y < h + 2; ++y) {
-    if (y < h) smooth_column_row(s, k, y, w, h);
+    if (y < h && y % 2 == 0) smooth_column_rows(s, k, y, w, h);
     const int yl = y - 2;  // rows up to yl + 2 (or the last) are smoothed
     if (yl < 0) continue;
     laplacian_row(s, yl, w, h);
