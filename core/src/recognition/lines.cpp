@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 #include "detail.hpp"
 
@@ -13,6 +15,11 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 constexpr std::uint32_t kMaxThetaBuckets = 360;  // 180 deg / 0.5 deg, the smallest bucket
+// First guesses of a direction's theta bucket by its x component (cells of [-1, 1]).
+constexpr std::uint32_t kGuessCells = 1024;
+// Blocks of points whose smallest y bounds the pairs still to come (find_lines()).
+constexpr std::size_t kMaxYBlocks = 256;
+constexpr std::size_t kMinYBlock = 16;
 
 struct RankedBucket {
   double votes = 0.0;
@@ -50,6 +57,31 @@ Result<HoughStats> find_lines(std::span<const PlanePoint> points, const Recognit
   for (std::uint32_t k = 0; k < n_theta; ++k) {
     boundary[k] = {std::cos(k * dtheta_deg * kDeg), std::sin(k * dtheta_deg * kDeg)};
   }
+  // A direction u (u_y >= 0) is in the largest bucket k with angle(u) >= k dtheta, decided by
+  // the sign test against boundary k (monotonic in k on [0, pi)). The guess by u_x (the bucket
+  // of the x component at the centre of its cell) is corrected by the same test, so only the
+  // number of tests depends on the guess.
+  std::array<std::uint16_t, kGuessCells> guess{};
+  {
+    std::uint32_t k = n_theta - 1;
+    for (std::uint32_t q = 0; q < kGuessCells; ++q) {
+      const double ux = -1.0 + (q + 0.5) * (2.0 / kGuessCells);
+      while (k > 0 && boundary[k].x_ft < ux) --k;
+      guess[q] = static_cast<std::uint16_t>(k);
+    }
+  }
+  const auto theta_bucket = [&](double ux, double uy) {
+    const double cell = (ux + 1.0) * (0.5 * kGuessCells);
+    std::uint32_t k = guess[cell >= kGuessCells - 1.0 ? kGuessCells - 1
+                            : cell > 0.0              ? static_cast<std::uint32_t>(cell)
+                                                      : 0u];
+    const auto at_least = [&](std::uint32_t b) {
+      return boundary[b].x_ft * uy - boundary[b].y_ft * ux >= 0.0;
+    };
+    while (k + 1 < n_theta && at_least(k + 1)) ++k;
+    while (k > 0 && !at_least(k)) --k;
+    return k;
+  };
   // rho slots: [-R, R] with R the farthest point (no line is farther from the origin), up to
   // the table's capacity; lines beyond are counted as out of range.
   double r_max = 0.0;
@@ -59,60 +91,81 @@ Result<HoughStats> find_lines(std::span<const PlanePoint> points, const Recognit
   const std::uint32_t n_rho =
       2.0 * half_needed < n_rho_cap ? static_cast<std::uint32_t>(2.0 * half_needed) : n_rho_cap;
   const std::int32_t rho_offset = static_cast<std::int32_t>(n_rho / 2);
+  // floor(rho / drho) + rho_offset in [0, n_rho) iff rho / drho in [lowest, highest).
+  const double lowest_slot = -static_cast<double>(rho_offset);
+  const double highest_slot = static_cast<double>(n_rho) - static_cast<double>(rho_offset);
 
   std::uint32_t touched = 0;
   const double min2 = min_d * min_d;
   const double max2 = max_d * max_d;
+  const auto vote_pair = [&](const PlanePoint& a, const PlanePoint& b) {
+    double dx = b.x_ft - a.x_ft;
+    double dy = b.y_ft - a.y_ft;
+    const double d2 = dx * dx + dy * dy;
+    if (d2 < min2 || d2 == 0.0) {
+      ++stats.pairs_too_close;
+      return;
+    }
+    if (d2 > max2) {
+      ++stats.pairs_too_far;
+      return;
+    }
+    if (dy < 0.0 || (dy == 0.0 && dx < 0.0)) {  // direction into [0, pi)
+      dx = -dx;
+      dy = -dy;
+    }
+    const double inv = 1.0 / std::sqrt(d2);
+    const double ux = dx * inv;
+    const double uy = dy * inv;
+    const double rho = a.y_ft * ux - a.x_ft * uy;
+    const double slot = rho / drho;
+    if (!(slot >= lowest_slot && slot < highest_slot)) {
+      ++stats.pairs_out_of_range;
+      return;
+    }
+    // floor(slot) of a small number, by truncation toward zero and a correction below zero.
+    auto whole = static_cast<std::int32_t>(slot);
+    if (static_cast<double>(whole) > slot) --whole;
+    const std::uint32_t index =
+        theta_bucket(ux, uy) * n_rho + static_cast<std::uint32_t>(whole + rho_offset);
+    HoughBucket& bucket = scratch.buckets[index];
+    const double vote = a.weight * b.weight;
+    if (bucket.pairs == 0) scratch.touched[touched++] = index;
+    bucket.votes += vote;
+    bucket.sum_dx += vote * ux;
+    bucket.sum_dy += vote * uy;
+    bucket.sum_rho += vote * rho;
+    ++bucket.pairs;
+    ++stats.pairs_voted;
+  };
+  // Pairs (i, j), j > i, in order. Once every point from j on lies more than max_d above
+  // point i (the smallest y of the blocks from j on), the rest of i's pairs are too far: they
+  // are counted without being formed. Points in cell order (PointIndex) come in rows of
+  // increasing y, so this skips most far pairs. The margin keeps the shortcut exact under
+  // rounding (those pairs' computed d2 exceeds max2).
   const std::size_t n = points.size();
+  const std::size_t block = std::max(kMinYBlock, (n + kMaxYBlocks - 1) / kMaxYBlocks);
+  const std::size_t n_blocks = (n + block - 1) / block;
+  std::array<double, kMaxYBlocks + 1> min_y_from{};
+  min_y_from[n_blocks] = std::numeric_limits<double>::infinity();
+  for (std::size_t b = n_blocks; b-- > 0;) {
+    double m = min_y_from[b + 1];
+    for (std::size_t k = b * block; k < std::min(n, (b + 1) * block); ++k) {
+      m = std::min(m, points[k].y_ft);
+    }
+    min_y_from[b] = m;
+  }
+  const double far_gap = max_d * (1.0 + 1e-9);
   for (std::size_t i = 0; i < n; ++i) {
     const PlanePoint& a = points[i];
-    for (std::size_t j = i + 1; j < n; ++j) {
-      const PlanePoint& b = points[j];
-      double dx = b.x_ft - a.x_ft;
-      double dy = b.y_ft - a.y_ft;
-      const double d2 = dx * dx + dy * dy;
-      if (d2 < min2 || d2 == 0.0) {
-        ++stats.pairs_too_close;
-        continue;
+    std::size_t j = i + 1;
+    while (j < n) {
+      const std::size_t end = std::min(n, (j / block + 1) * block);
+      for (; j < end; ++j) vote_pair(a, points[j]);
+      if (j < n && min_y_from[j / block] - a.y_ft > far_gap) {
+        stats.pairs_too_far += static_cast<std::uint32_t>(n - j);
+        break;
       }
-      if (d2 > max2) {
-        ++stats.pairs_too_far;
-        continue;
-      }
-      if (dy < 0.0 || (dy == 0.0 && dx < 0.0)) {  // direction into [0, pi)
-        dx = -dx;
-        dy = -dy;
-      }
-      const double inv = 1.0 / std::sqrt(d2);
-      const double ux = dx * inv;
-      const double uy = dy * inv;
-      const double rho = a.y_ft * ux - a.x_ft * uy;
-      // Largest k with angle(u) >= k dtheta (the sign test is monotonic in k on [0, pi)).
-      std::uint32_t lo = 0;
-      std::uint32_t hi = n_theta - 1;
-      while (lo < hi) {
-        const std::uint32_t mid = (lo + hi + 1) / 2;
-        if (boundary[mid].x_ft * uy - boundary[mid].y_ft * ux >= 0.0) {
-          lo = mid;
-        } else {
-          hi = mid - 1;
-        }
-      }
-      const double rho_slot = std::floor(rho / drho) + rho_offset;
-      if (!(rho_slot >= 0.0) || rho_slot >= static_cast<double>(n_rho)) {
-        ++stats.pairs_out_of_range;
-        continue;
-      }
-      const std::uint32_t index = lo * n_rho + static_cast<std::uint32_t>(rho_slot);
-      HoughBucket& bucket = scratch.buckets[index];
-      const double vote = a.weight * b.weight;
-      if (bucket.pairs == 0) scratch.touched[touched++] = index;
-      bucket.votes += vote;
-      bucket.sum_dx += vote * ux;
-      bucket.sum_dy += vote * uy;
-      bucket.sum_rho += vote * rho;
-      ++bucket.pairs;
-      ++stats.pairs_voted;
     }
   }
   stats.buckets_used = touched;

@@ -73,7 +73,7 @@ Result<void> PointIndex::build(std::span<const PlanePoint> points, double cell_f
   return {};
 }
 
-Nearest PointIndex::nearest(double x_ft, double y_ft, double radius_ft) const noexcept {
+Nearest PointIndex::nearest_in_cells(double x_ft, double y_ft, double radius_ft) const noexcept {
   Nearest best;
   if (points_.empty() || !(radius_ft >= 0.0)) return best;
   const double lx = (x_ft - radius_ft - x0_) * inv_cell_;
@@ -112,6 +112,111 @@ Nearest PointIndex::nearest(double x_ft, double y_ft, double radius_ft) const no
   }
   best.distance2_ft2 = best_d2;
   return best;
+}
+
+std::uint32_t PointIndex::add_radius_tables(std::span<const double> radii_ft, double cell_ft,
+                                            RadiusTableStorage storage) noexcept {
+  n_tables_ = 0;
+  tables_dropped_ = 0;
+  if (points_.empty() || points_.size() > 0xFFFFu || !std::isfinite(cell_ft) || !(cell_ft > 0.0)) {
+    return 0;
+  }
+  // The distinct radii, in the given order.
+  std::array<double, kMaxRadiusTables> radii{};
+  std::size_t n_radii = 0;
+  double r_max = 0.0;
+  for (const double r : radii_ft) {
+    if (!std::isfinite(r) || !(r > 0.0) || n_radii == kMaxRadiusTables) continue;
+    if (std::find(radii.begin(), radii.begin() + n_radii, r) != radii.begin() + n_radii) continue;
+    radii[n_radii++] = r;
+    r_max = std::max(r_max, r);
+  }
+  if (n_radii == 0) return 0;
+  double x_min = points_[0].x_ft;
+  double x_max = x_min;
+  double y_min = points_[0].y_ft;
+  double y_max = y_min;
+  double coord_max = 0.0;
+  for (const PlanePoint& p : points_) {
+    x_min = std::min(x_min, p.x_ft);
+    x_max = std::max(x_max, p.x_ft);
+    y_min = std::min(y_min, p.y_ft);
+    y_max = std::max(y_max, p.y_ft);
+    coord_max = std::max({coord_max, std::abs(p.x_ft), std::abs(p.y_ft)});
+  }
+  // Slack on every bound for the rounding of positions, distances and cell numbers (a few
+  // units in the last place of the coordinates): a candidate too many costs a comparison, one
+  // too few would change an answer.
+  const double slack = 1e-9 * coord_max + 1e-6 * (r_max + cell_ft);
+  // The grid covers the points' box grown by the largest radius (and the slack): a query
+  // outside it has no point within any tabled radius.
+  const double reach = r_max + 2.0 * slack;
+  const double extent = std::max(x_max - x_min, y_max - y_min) + 2.0 * reach;
+  double cell = cell_ft;
+  constexpr double kSide = static_cast<double>(kIndexMaxCellsPerSide);
+  if (extent / cell >= kSide - 1.0) cell = extent / (kSide - 2.0);
+  const auto side = [&](double span_ft) {
+    const double n = std::floor((span_ft + 2.0 * reach) / cell) + 1.0;
+    return n >= kSide ? kIndexMaxCellsPerSide : static_cast<std::uint32_t>(n);
+  };
+  tnx_ = side(x_max - x_min);
+  const std::uint32_t tny = side(y_max - y_min);
+  tx0_ = x_min - reach;
+  ty0_ = y_min - reach;
+  t_inv_cell_ = 1.0 / cell;
+  t_columns_ = static_cast<double>(tnx_);
+  t_rows_ = static_cast<double>(tny);
+  const std::uint32_t n_cells = tnx_ * tny;
+  std::size_t used = 0;
+  for (std::size_t t = 0; t < n_radii; ++t) {
+    const double r = radii[t];
+    const double reach_r = r + slack;
+    const double reach2 = reach_r * reach_r;
+    std::uint32_t* start = storage.cells.data() + t * kIndexCellEntries;
+    if (storage.cells.size() < (t + 1) * kIndexCellEntries) {
+      ++tables_dropped_;
+      continue;
+    }
+    // Calls `visit(cell)` for every cell within r (and the slack) of p: per row of cells the
+    // columns the disc's chord over the row spans.
+    const auto for_cells = [&](const PlanePoint& p, auto&& visit) {
+      const double gx = p.x_ft - tx0_;
+      const double gy = p.y_ft - ty0_;
+      const std::uint32_t iy0 = clamp_cell((gy - reach_r) * t_inv_cell_, tny);
+      const std::uint32_t iy1 = clamp_cell((gy + reach_r) * t_inv_cell_, tny);
+      for (std::uint32_t iy = iy0; iy <= iy1; ++iy) {
+        const double cy0 = static_cast<double>(iy) * cell;
+        const double ey = std::max({0.0, cy0 - gy, gy - (cy0 + cell)});
+        const double h2 = reach2 - ey * ey;
+        if (!(h2 >= 0.0)) continue;
+        const double half = std::sqrt(h2);
+        const std::uint32_t row = iy * tnx_;
+        const std::uint32_t ix1 = row + clamp_cell((gx + half) * t_inv_cell_, tnx_);
+        for (std::uint32_t c = row + clamp_cell((gx - half) * t_inv_cell_, tnx_); c <= ix1; ++c) {
+          visit(c);
+        }
+      }
+    };
+    // Counting sort of (cell, slot) pairs, as in build().
+    std::fill(start, start + n_cells + 1, 0u);
+    for (const PlanePoint& p : points_) for_cells(p, [&](std::uint32_t c) { ++start[c + 1]; });
+    for (std::uint32_t c = 0; c < n_cells; ++c) start[c + 1] += start[c];
+    const std::size_t entries = start[n_cells];
+    if (entries > storage.slots.size() - used) {
+      ++tables_dropped_;
+      continue;
+    }
+    std::uint16_t* slots = storage.slots.data() + used;
+    for (std::size_t k = 0; k < points_.size(); ++k) {
+      for_cells(points_[k],
+                [&](std::uint32_t c) { slots[start[c]++] = static_cast<std::uint16_t>(k); });
+    }
+    for (std::uint32_t c = n_cells; c > 0; --c) start[c] = start[c - 1];
+    start[0] = 0;
+    used += entries;
+    tables_[n_tables_++] = {r, start, slots};
+  }
+  return n_tables_;
 }
 
 }  // namespace marvel::core::recognition

@@ -3,6 +3,7 @@
 #include "marvel/core/recognition/recognise.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -42,6 +43,11 @@ RecognitionResult<std::span<const PlanePoint>> stage(std::span<const In> in,
 // Cells of the indexes: the largest radius a query uses.
 double index_cell_ft(const RecognitionParams& p) noexcept {
   return std::max(search_radius_ft(p, 0), recognition_radius_ft(p));
+}
+
+// Cells of the data index's radius tables: the smallest radius a query uses.
+double table_cell_ft(const RecognitionParams& p) noexcept {
+  return std::min(search_radius_ft(p, p.search_radius_count - 1), recognition_radius_ft(p));
 }
 
 }  // namespace
@@ -103,6 +109,14 @@ RecognitionResult<void> Recogniser::set_data(std::span<const features::DataPoint
   if (!compute_features(data_index_.points(), params_, scratch_.hough, data_features_)) {
     return fail(Error::invalid_argument, "params");
   }
+  // Candidate tables for the radii the refinement and the transform test query the data at.
+  std::array<double, kMaxSearchRadii + 1> radii{};
+  const std::uint32_t n_radii =
+      std::min<std::uint32_t>(params_.search_radius_count, kMaxSearchRadii);
+  for (std::uint32_t k = 0; k < n_radii; ++k) radii[k] = search_radius_ft(params_, k);
+  radii[n_radii] = recognition_radius_ft(params_);
+  (void)data_index_.add_radius_tables(std::span<const double>(radii.data(), n_radii + 1),
+                                      table_cell_ft(params_), scratch_.radius_tables);
   has_data_ = true;
   return {};
 }

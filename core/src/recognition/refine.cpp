@@ -26,12 +26,13 @@ Pass accumulate(std::span<const PlanePoint> model, const PointIndex& data, const
   const double s = std::sin(t.theta_rad);
   double a02 = 0.0, a12 = 0.0, a22 = 0.0, sw = 0.0, b0 = 0.0, b1 = 0.0, b2 = 0.0;
   const std::span<const PlanePoint> d = data.points();
+  const PointIndex::Searcher search = data.searcher(radius_ft);
   for (const PlanePoint& m : model) {
     const double rx = c * m.x_ft - s * m.y_ft;  // rotated, before translation
     const double ry = s * m.x_ft + c * m.y_ft;
     const double x = rx + t.x_ft;
     const double y = ry + t.y_ft;
-    const Nearest hit = data.nearest(x, y, radius_ft);
+    const Nearest hit = search.nearest(x, y);
     if (!hit.found()) continue;
     const double w = m.weight;
     pass.sums.matched_weight += w;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <memory>
@@ -76,6 +77,80 @@ Case make_case(std::uint32_t seed) {
   return c;
 }
 
+// One recognition of the case's data set against its model; false on an error.
+bool recogniser_run(Recogniser& recogniser, const Case& c) {
+  const RecognitionParams params;
+  if (!recogniser.set_data(c.data, params)) return false;
+  return recogniser.match(c.model).has_value();
+}
+
+// Every figure of a match, floating point in hexadecimal (exact), on one line.
+void print_match(const char* tag, std::size_t i, const ModelMatch& m) {
+  const RecognitionStats& st = m.stats;
+  std::printf(
+      "%s %zu %s t=%a,%a,%a pose=%a,%a,%a w=%a/%a mp=%u/%u md=%u/%u df=%a mf=%a v=%a best=%u "
+      "lines=%u corners=%u comb=%u feas=%u kept=%u rej=%u ref=%u upd=%u stops=%u,%u,%u,%u,%u "
+      "hough=%u,%u,%u,%u\n",
+      tag, i, std::string(to_string(m.outcome)).c_str(), m.model_to_data.x_ft, m.model_to_data.y_ft,
+      m.model_to_data.theta_rad, m.robot_pose.x_ft, m.robot_pose.y_ft, m.robot_pose.theta_rad,
+      m.matched_model_weight, m.model_weight, m.matched_model_points, m.model_points,
+      m.matched_data, m.data_points, m.data_fraction, m.model_fraction, m.variance_ft2,
+      m.best_alignment, st.model_lines, st.model_corners, st.alignments.combinations,
+      st.alignments.feasible, st.alignments.kept, st.rejected_early, st.refined, st.updates,
+      st.stops[0], st.stops[1], st.stops[2], st.stops[3], st.stops[4], st.model_hough.pairs_voted,
+      st.model_hough.pairs_too_far, st.model_hough.pairs_too_close, st.model_hough.buckets_used);
+}
+
+// --dump N: the results of N rooms under several parameter sets (for comparing two builds).
+int dump(std::size_t n) {
+  auto ws = std::make_unique<Workspace>();
+  Recogniser rec(ws->scratch());
+  std::vector<std::pair<const char*, RecognitionParams>> variants;
+  variants.emplace_back("thesis", RecognitionParams{});
+  RecognitionParams p = RecognitionParams{};
+  p.variance_small_squares2 = 0.0;
+  variants.emplace_back("no_delta1", p);
+  p = RecognitionParams{};
+  p.grid_size_ft = 0.5;
+  variants.emplace_back("grid0.5", p);
+  p = RecognitionParams{};
+  p.grid_size_ft = 2.0;
+  variants.emplace_back("grid2", p);
+  p = RecognitionParams{};
+  p.top_alignments = 40;
+  p.duplicate_alignment_squares = 1.0;
+  p.duplicate_alignment_deg = 5.0;
+  variants.emplace_back("top40", p);
+  int errors = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Case c = make_case(1000u + static_cast<std::uint32_t>(i));
+    const Case other = make_case(90000u + static_cast<std::uint32_t>(i));
+    for (const auto& [tag, params] : variants) {
+      if (!rec.set_data(c.data, params)) {
+        ++errors;
+        continue;
+      }
+      const auto& lines = rec.data_features().lines;
+      std::printf("%s %zu data_lines", tag, i);
+      for (const Line& l : lines.items()) std::printf(" %a,%a,%a", l.theta_rad, l.rho_ft, l.votes);
+      std::printf("\n");
+      const auto own = rec.match(c.model);
+      const auto foreign = rec.match(other.model);
+      const Transform2 seeds[2] = {{0.0, 0.0, 0.0}, {1.0, -2.0, 0.5}};
+      const auto seeded = rec.match(c.model, nullptr, seeds);
+      if (!own || !foreign || !seeded) {
+        ++errors;
+        continue;
+      }
+      print_match(tag, i, *own);
+      print_match(tag, i, *foreign);
+      print_match(tag, i, *seeded);
+    }
+  }
+  std::printf("errors %d\n", errors);
+  return errors == 0 ? 0 : 1;
+}
+
 struct Sizes {
   std::size_t min = 1u << 30;
   std::size_t max = 0;
@@ -91,6 +166,21 @@ struct Sizes {
 
 int main(int argc, char** argv) {
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  if (argc > 2 && std::strcmp(argv[1], "--dump") == 0) {
+    return dump(static_cast<std::size_t>(std::atoi(argv[2])));
+  }
+  // --case N [reps]: only case N of the one-model benchmark, for a profiler.
+  if (argc > 2 && std::strcmp(argv[1], "--case") == 0) {
+    const Case c = make_case(1000u + static_cast<std::uint32_t>(std::atoi(argv[2])));
+    const int reps = argc > 3 ? std::atoi(argv[3]) : 1;
+    auto ws = std::make_unique<Workspace>();
+    Recogniser rec(ws->scratch());
+    bool ok = true;
+    for (int r = 0; r < reps; ++r) {
+      ok = ok && recogniser_run(rec, c);
+    }
+    return ok ? 0 : 1;
+  }
   const int single_cases = quick ? 10 : 40;
   const int single_reps = quick ? 3 : 20;
   const int database_reps = quick ? 1 : 3;
@@ -114,6 +204,7 @@ int main(int argc, char** argv) {
   int recognised = 0;
   double total_ms = 0.0;
   double worst_ms = 0.0;
+  std::size_t worst_case = 0;
   const double wall0 = wall_ms();
   marvel::test::arm(marvel::test::Mode::abort_on_violation);
   for (const Case& c : cases) {
@@ -127,7 +218,10 @@ int main(int argc, char** argv) {
       if (r == 0 && match && match->recognised()) ++recognised;
     }
     total_ms += best;
-    worst_ms = std::max(worst_ms, best);
+    if (best > worst_ms) {
+      worst_ms = best;
+      worst_case = static_cast<std::size_t>(&c - cases.data());
+    }
   }
   (void)marvel::test::disarm();
   const double single_wall = (wall_ms() - wall0) / static_cast<double>(cases.size() * single_reps);
@@ -139,10 +233,10 @@ int main(int argc, char** argv) {
       data_sizes.max, data_sizes.mean);
   std::printf(
       "  CPU per data set and model, best of %d: mean %.3f ms, worst %.3f ms; ratio to the "
-      "%.0f ms goal %.2f (mean), %.2f (worst); wall clock mean %.3f ms; recognised %d "
-      "of %zu\n",
+      "%.0f ms goal %.2f (mean), %.2f (worst, case %zu); wall clock mean %.3f ms; recognised "
+      "%d of %zu\n",
       single_reps, mean_ms, worst_ms, kOneModelGoalMs, mean_ms / kOneModelGoalMs,
-      worst_ms / kOneModelGoalMs, single_wall, recognised, cases.size());
+      worst_ms / kOneModelGoalMs, worst_case, single_wall, recognised, cases.size());
 
   // ---- a 1000-model database searched exhaustively ----
   std::vector<Case> rooms;

@@ -28,6 +28,9 @@ struct RecognitionScratch {
   std::span<std::uint32_t> model_cells;  ///< kIndexCellEntries.
   HoughScratch hough;                    ///< kHoughBuckets each.
   std::span<InitialAlignment> alignment_candidates;  ///< kMaxCorners^2.
+  /// The data index's radius tables (PointIndex::add_radius_tables()); kRadiusSlotsPerPoint
+  /// slots per data point suffice for the thesis' radii. Empty or short spans only cost speed.
+  RadiusTableStorage radius_tables{};
 };
 
 /// How a match against one model ended.

@@ -32,6 +32,9 @@ struct RecognitionWorkspace {
   std::array<HoughBucket, kHoughBuckets> hough_buckets{};
   std::array<std::uint32_t, kHoughBuckets> hough_touched{};
   std::array<InitialAlignment, kMaxCorners * kMaxCorners> alignment_candidates{};
+  std::array<std::uint32_t, kRadiusTableCellEntries> radius_cells{};
+  static_assert(P.max_data_points <= 0xFFFFu, "radius tables hold 16-bit slots");
+  std::array<std::uint16_t, kRadiusSlotsPerPoint * P.max_data_points> radius_slots{};
   /// Two data sets combined for a second attempt (combine_data_sets()).
   FixedVector<features::DataPoint, P.max_data_points> combined_data;
 
@@ -42,7 +45,8 @@ struct RecognitionWorkspace {
             model_points,
             model_cells,
             {hough_buckets, hough_touched},
-            alignment_candidates};
+            alignment_candidates,
+            {radius_cells, radius_slots}};
   }
 };
 
