@@ -33,6 +33,8 @@ std::expected<MissionConfig, std::string> mission_config_for(const boards::Board
   if (!ds)
     return std::unexpected(std::string("rig or grid.size_ft unusable for the data set stages"));
   c.data_set = *ds;
+  // A robot turning in place measures each view's rotation (2.3.5) and closes the full turn.
+  c.data_set.turn.measure = board.acquisition.mode == boards::AcquisitionMode::robot_turning;
   c.places.recognition.grid_size_ft = board.grid.size_ft;
   if (auto ok = cr::validate(c.places.recognition); !ok) {
     return std::unexpected("recognition parameters: " + std::string(ok.error().where) + ": " +
@@ -134,7 +136,8 @@ bool Mission::acquire_data_set(MissionDevices& d, VisitReport& r) {
       if (auto ok = builder_.extract(); !ok) return failed("vertical edges", ok.error());
     }
     hal::StageTimer timer(perf_, core::Stage::view_assembly, d.timing_clock);
-    // The stage's reported angle (thesis 2.3.5: the turntable's own position).
+    // The stage's reported angle (thesis 2.3.5: the turntable's own position; for a robot
+    // turning in place the rough angle its rotation is measured around).
     auto added = builder_.add(view.reported_deg);
     if (!added) return failed("view assembly", added.error());
     r.matched_edgels += added->matched_edgels;

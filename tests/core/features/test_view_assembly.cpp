@@ -753,7 +753,8 @@ TEST_CASE("loop closure: one unmeasured step of a full turn becomes exact") {
   for (std::size_t k = 0; k < truth.size(); ++k) {
     steps.push_back(k == 7 ? turn_step(truth[k] + 1.3, false) : turn_step(truth[k], true));
   }
-  const auto c = close_turn_loop(steps, {});
+  Result<LoopClosure> c = std::unexpected(Error::not_found);
+  MARVEL_REQUIRE_NO_ALLOCATIONS({ c = close_turn_loop(steps, {}); });
   REQUIRE(c.has_value());
   CHECK(c->steps == 18);
   CHECK(c->measured == 17);
