@@ -133,8 +133,9 @@ constexpr std::uint32_t bit_count(std::uint64_t v) noexcept {
 }
 static_assert(bit_count(0) == 0 && bit_count(~std::uint64_t{0}) == 64 && bit_count(0x8001) == 2);
 
-// The kernels, once for the baseline instruction set and, on x86-64, once for AVX2 (chosen at
-// run time; no fused multiply-add, so both give the same bytes).
+// The kernels, once for the baseline instruction set and, on x86-64, once for AVX2 and once for
+// AVX2 with AVX-512F filter loops (chosen at run time; no fused multiply-add, so all give the
+// same bytes).
 namespace baseline {
 #include "edges_kernels.hpp"  // NOLINT(bugprone-suspicious-include)
 }  // namespace baseline
@@ -145,11 +146,17 @@ namespace baseline {
 namespace avx2 {
 #include "edges_kernels.hpp"  // NOLINT(bugprone-suspicious-include)
 }  // namespace avx2
+#pragma GCC target("avx512f")
+#define MARVEL_EDGES_AVX512 1
+namespace avx512 {
+#include "edges_kernels.hpp"  // NOLINT(bugprone-suspicious-include)
+}  // namespace avx512
+#undef MARVEL_EDGES_AVX512
 #undef MARVEL_EDGES_AVX2
 #pragma GCC pop_options
 
-/// AVX2 usable: the CPU has it (CPUID 7.EBX bit 5) and the OS saves the YMM state (XGETBV).
-bool avx2_usable() noexcept {
+/// CPUID 7.EBX bit `bit` set and the OS saving the register state `xcr0_bits` (XGETBV).
+bool cpu_has(unsigned bit, std::uint32_t xcr0_bits) noexcept {
   std::uint32_t a = 0, b = 0, c = 0, d = 0;
   __asm__("cpuid" : "=a"(a), "=b"(b), "=c"(c), "=d"(d) : "a"(0u), "c"(0u));
   if (a < 7u) return false;
@@ -159,16 +166,25 @@ bool avx2_usable() noexcept {
   if (!osxsave || !avx) return false;
   std::uint32_t lo = 0, hi = 0;
   __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0u));
-  if ((lo & 6u) != 6u) return false;
+  if ((lo & xcr0_bits) != xcr0_bits) return false;
   __asm__("cpuid" : "=a"(a), "=b"(b), "=c"(c), "=d"(d) : "a"(7u), "c"(0u));
-  return ((b >> 5) & 1u) != 0u;
+  return ((b >> bit) & 1u) != 0u;
 }
+/// AVX2 (bit 5) with the YMM state saved.
+bool avx2_usable() noexcept { return cpu_has(5u, 0x6u); }
+/// AVX-512F (bit 16) with the opmask and ZMM state saved too.
+bool avx512_usable() noexcept { return avx2_usable() && cpu_has(16u, 0xe6u); }
 #endif
 
 void filter_and_classify(ConstImageU8 image, const GaussKernel& k, float shift,
                          const EdgeScratch& s, const Thresholds& t, const EdgeMaps& m,
                          CodeCounts& n) noexcept {
 #if defined(__x86_64__)
+  static const bool use_avx512 = avx512_usable();
+  if (use_avx512) {
+    avx512::filter_and_classify(image, k, shift, s, t, m, n);
+    return;
+  }
   static const bool use_avx2 = avx2_usable();
   if (use_avx2) {
     avx2::filter_and_classify(image, k, shift, s, t, m, n);

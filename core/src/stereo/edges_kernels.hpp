@@ -8,9 +8,18 @@
 constexpr int kLanes = 8;
 using FV = float __attribute__((vector_size(4 * kLanes)));
 using IV = std::int32_t __attribute__((vector_size(4 * kLanes)));
+/// The filter loops' vectors: kFilterLanes floats (16 with AVX-512, whose registers the filter
+/// passes fill; the classification keeps kLanes).
+#if defined(MARVEL_EDGES_AVX512)
+constexpr int kFilterLanes = 16;
+#else
+constexpr int kFilterLanes = kLanes;
+#endif
+using FilterV = float __attribute__((vector_size(4 * kFilterLanes)));
 
-[[gnu::always_inline]] inline FV load_fv(const float* p) noexcept {
-  FV v;
+template <class V = FV>
+[[gnu::always_inline]] inline V load_fv(const float* p) noexcept {
+  V v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
@@ -21,31 +30,34 @@ using IV = std::int32_t __attribute__((vector_size(4 * kLanes)));
 void symmetric_fir(float* __restrict out, const float* __restrict c, const float* const* lo,
                    const float* const* hi, const GaussKernel& k, int n) noexcept {
   const float g0 = k.taps[0];
-  constexpr int kBlock = 4 * kLanes;
+  constexpr int kBlock = 4 * kFilterLanes;
   int x = 0;
   for (; x + kBlock <= n; x += kBlock) {
-    FV a0 = g0 * load_fv(c + x);
-    FV a1 = g0 * load_fv(c + x + kLanes);
-    FV a2 = g0 * load_fv(c + x + 2 * kLanes);
-    FV a3 = g0 * load_fv(c + x + 3 * kLanes);
+    FilterV a0 = g0 * load_fv<FilterV>(c + x);
+    FilterV a1 = g0 * load_fv<FilterV>(c + x + kFilterLanes);
+    FilterV a2 = g0 * load_fv<FilterV>(c + x + 2 * kFilterLanes);
+    FilterV a3 = g0 * load_fv<FilterV>(c + x + 3 * kFilterLanes);
     for (int t = 1; t <= k.radius; ++t) {
       const float gt = k.taps[static_cast<std::size_t>(t)];
       const float* l = lo[t] + x;
       const float* hh = hi[t] + x;
-      a0 = a0 + gt * (load_fv(l) + load_fv(hh));
-      a1 = a1 + gt * (load_fv(l + kLanes) + load_fv(hh + kLanes));
-      a2 = a2 + gt * (load_fv(l + 2 * kLanes) + load_fv(hh + 2 * kLanes));
-      a3 = a3 + gt * (load_fv(l + 3 * kLanes) + load_fv(hh + 3 * kLanes));
+      a0 = a0 + gt * (load_fv<FilterV>(l) + load_fv<FilterV>(hh));
+      a1 = a1 + gt * (load_fv<FilterV>(l + kFilterLanes) + load_fv<FilterV>(hh + kFilterLanes));
+      a2 = a2 +
+           gt * (load_fv<FilterV>(l + 2 * kFilterLanes) + load_fv<FilterV>(hh + 2 * kFilterLanes));
+      a3 = a3 +
+           gt * (load_fv<FilterV>(l + 3 * kFilterLanes) + load_fv<FilterV>(hh + 3 * kFilterLanes));
     }
     std::memcpy(out + x, &a0, sizeof a0);
-    std::memcpy(out + x + kLanes, &a1, sizeof a1);
-    std::memcpy(out + x + 2 * kLanes, &a2, sizeof a2);
-    std::memcpy(out + x + 3 * kLanes, &a3, sizeof a3);
+    std::memcpy(out + x + kFilterLanes, &a1, sizeof a1);
+    std::memcpy(out + x + 2 * kFilterLanes, &a2, sizeof a2);
+    std::memcpy(out + x + 3 * kFilterLanes, &a3, sizeof a3);
   }
-  for (; x + kLanes <= n; x += kLanes) {
-    FV a = g0 * load_fv(c + x);
+  for (; x + kFilterLanes <= n; x += kFilterLanes) {
+    FilterV a = g0 * load_fv<FilterV>(c + x);
     for (int t = 1; t <= k.radius; ++t) {
-      a = a + k.taps[static_cast<std::size_t>(t)] * (load_fv(lo[t] + x) + load_fv(hi[t] + x));
+      a = a + k.taps[static_cast<std::size_t>(t)] *
+                  (load_fv<FilterV>(lo[t] + x) + load_fv<FilterV>(hi[t] + x));
     }
     std::memcpy(out + x, &a, sizeof a);
   }
@@ -102,17 +114,19 @@ void smooth_rows(ConstImageU8 image, const GaussKernel& k, float shift,
 void symmetric_fir_two_rows(float* __restrict out0, float* __restrict out1, const float* const* lo,
                             const float* const* hi, const GaussKernel& k, int n) noexcept {
   const float g0 = k.taps[0];
-  constexpr int kBlock = 2 * kLanes;
+  constexpr int kBlock = 2 * kFilterLanes;
   int x = 0;
   for (; x + kBlock <= n; x += kBlock) {
-    FV pl0 = load_fv(lo[0] + x), pl1 = load_fv(lo[0] + x + kLanes);
-    FV ph0 = load_fv(hi[0] + x), ph1 = load_fv(hi[0] + x + kLanes);
-    FV a0 = g0 * pl0, a1 = g0 * pl1;
-    FV b0 = g0 * ph0, b1 = g0 * ph1;
+    FilterV pl0 = load_fv<FilterV>(lo[0] + x), pl1 = load_fv<FilterV>(lo[0] + x + kFilterLanes);
+    FilterV ph0 = load_fv<FilterV>(hi[0] + x), ph1 = load_fv<FilterV>(hi[0] + x + kFilterLanes);
+    FilterV a0 = g0 * pl0, a1 = g0 * pl1;
+    FilterV b0 = g0 * ph0, b1 = g0 * ph1;
     for (int t = 1; t <= k.radius; ++t) {
       const float gt = k.taps[static_cast<std::size_t>(t)];
-      const FV l0 = load_fv(lo[t] + x), l1 = load_fv(lo[t] + x + kLanes);
-      const FV h0 = load_fv(hi[t] + x), h1 = load_fv(hi[t] + x + kLanes);
+      const FilterV l0 = load_fv<FilterV>(lo[t] + x),
+                    l1 = load_fv<FilterV>(lo[t] + x + kFilterLanes);
+      const FilterV h0 = load_fv<FilterV>(hi[t] + x),
+                    h1 = load_fv<FilterV>(hi[t] + x + kFilterLanes);
       a0 = a0 + gt * (l0 + ph0);
       a1 = a1 + gt * (l1 + ph1);
       b0 = b0 + gt * (pl0 + h0);
@@ -123,16 +137,16 @@ void symmetric_fir_two_rows(float* __restrict out0, float* __restrict out1, cons
       ph1 = h1;
     }
     std::memcpy(out0 + x, &a0, sizeof a0);
-    std::memcpy(out0 + x + kLanes, &a1, sizeof a1);
+    std::memcpy(out0 + x + kFilterLanes, &a1, sizeof a1);
     std::memcpy(out1 + x, &b0, sizeof b0);
-    std::memcpy(out1 + x + kLanes, &b1, sizeof b1);
+    std::memcpy(out1 + x + kFilterLanes, &b1, sizeof b1);
   }
-  for (; x + kLanes <= n; x += kLanes) {
-    FV pl = load_fv(lo[0] + x), ph = load_fv(hi[0] + x);
-    FV a = g0 * pl, b = g0 * ph;
+  for (; x + kFilterLanes <= n; x += kFilterLanes) {
+    FilterV pl = load_fv<FilterV>(lo[0] + x), ph = load_fv<FilterV>(hi[0] + x);
+    FilterV a = g0 * pl, b = g0 * ph;
     for (int t = 1; t <= k.radius; ++t) {
       const float gt = k.taps[static_cast<std::size_t>(t)];
-      const FV l = load_fv(lo[t] + x), hv = load_fv(hi[t] + x);
+      const FilterV l = load_fv<FilterV>(lo[t] + x), hv = load_fv<FilterV>(hi[t] + x);
       a = a + gt * (l + ph);
       b = b + gt * (pl + hv);
       pl = l;
