@@ -182,6 +182,12 @@ RecognitionResult<ModelMatch> Recogniser::match(std::span<const model::ModelPoin
   const double rec_radius = recognition_radius_ft(params_);
   bool have_best = false;
   AlignmentScore best{};
+  // The matched data points only break ties of weight and S^2 (better()), so they are counted
+  // for such a tie and for the winner, not for every alignment.
+  bool best_data_counted = false;
+  const auto count_data = [&](const Transform2& t) {
+    return count_matched_data(data_points, model_index_, t, rec_radius);
+  };
   Transform2 best_transform{};
   MatchSums best_sums{};
   for (std::size_t k = 0; k < n_alignments; ++k) {
@@ -203,11 +209,17 @@ RecognitionResult<ModelMatch> Recogniser::match(std::span<const model::ModelPoin
         last.radius_ft == rec_radius
             ? last.sums
             : match_model(model_points, data_index_, refined.model_to_data, rec_radius);
-    const AlignmentScore score{
-        sums.matched_weight, sums.variance_ft2(),
-        count_matched_data(data_points, model_index_, refined.model_to_data, rec_radius),
-        static_cast<std::uint32_t>(k)};
+    AlignmentScore score{sums.matched_weight, sums.variance_ft2(), 0,
+                         static_cast<std::uint32_t>(k)};
+    const bool tie = have_best && score.matched_weight == best.matched_weight &&
+                     score.variance_ft2 == best.variance_ft2;
+    if (tie) {
+      if (!best_data_counted) best.matched_data = count_data(best_transform);
+      best_data_counted = true;
+      score.matched_data = count_data(refined.model_to_data);
+    }
     if (!have_best || better(score, best)) {
+      best_data_counted = tie;
       have_best = true;
       best = score;
       best_transform = refined.model_to_data;
@@ -218,6 +230,7 @@ RecognitionResult<ModelMatch> Recogniser::match(std::span<const model::ModelPoin
     result.outcome = n_alignments == 0 ? MatchOutcome::no_alignment : MatchOutcome::all_rejected;
     return result;
   }
+  if (!best_data_counted) best.matched_data = count_data(best_transform);
   result.model_to_data = best_transform;
   result.robot_pose = robot_pose_in_model(best_transform);
   result.matched_model_weight = best_sums.matched_weight;
