@@ -24,45 +24,39 @@ template <class V = FV>
   return v;
 }
 
-/// out[x] = taps[0] * c[x] + sum_t taps[t] * (lo[t][x] + hi[t][x]), t = 1..radius, summed in
-/// that order (the same bytes whatever the vector width). The one filter loop of both passes:
-/// blocks of four vectors stay in registers across all taps.
-void symmetric_fir(float* __restrict out, const float* __restrict c, const float* const* lo,
-                   const float* const* hi, const GaussKernel& k, int n) noexcept {
-  const float g0 = k.taps[0];
-  constexpr int kBlock = 4 * kFilterLanes;
-  int x = 0;
-  for (; x + kBlock <= n; x += kBlock) {
-    FilterV a0 = g0 * load_fv<FilterV>(c + x);
-    FilterV a1 = g0 * load_fv<FilterV>(c + x + kFilterLanes);
-    FilterV a2 = g0 * load_fv<FilterV>(c + x + 2 * kFilterLanes);
-    FilterV a3 = g0 * load_fv<FilterV>(c + x + 3 * kFilterLanes);
+/// symmetric_fir's vectors from x on, kBlock at a time (their sums stay in registers across
+/// all taps); returns the first pixel not done.
+template <int kBlock>
+int symmetric_fir_blocks(float* __restrict out, const float* __restrict c, const float* const* lo,
+                         const float* const* hi, const GaussKernel& k, int x, int n) noexcept {
+  constexpr int kStep = kBlock * kFilterLanes;
+  for (; x + kStep <= n; x += kStep) {
+    std::array<FilterV, kBlock> a;
+    for (int b = 0; b < kBlock; ++b) a[b] = k.taps[0] * load_fv<FilterV>(c + x + b * kFilterLanes);
     for (int t = 1; t <= k.radius; ++t) {
       const float gt = k.taps[static_cast<std::size_t>(t)];
       const float* l = lo[t] + x;
       const float* hh = hi[t] + x;
-      a0 = a0 + gt * (load_fv<FilterV>(l) + load_fv<FilterV>(hh));
-      a1 = a1 + gt * (load_fv<FilterV>(l + kFilterLanes) + load_fv<FilterV>(hh + kFilterLanes));
-      a2 = a2 +
-           gt * (load_fv<FilterV>(l + 2 * kFilterLanes) + load_fv<FilterV>(hh + 2 * kFilterLanes));
-      a3 = a3 +
-           gt * (load_fv<FilterV>(l + 3 * kFilterLanes) + load_fv<FilterV>(hh + 3 * kFilterLanes));
+      for (int b = 0; b < kBlock; ++b) {
+        a[b] = a[b] + gt * (load_fv<FilterV>(l + b * kFilterLanes) +
+                            load_fv<FilterV>(hh + b * kFilterLanes));
+      }
     }
-    std::memcpy(out + x, &a0, sizeof a0);
-    std::memcpy(out + x + kFilterLanes, &a1, sizeof a1);
-    std::memcpy(out + x + 2 * kFilterLanes, &a2, sizeof a2);
-    std::memcpy(out + x + 3 * kFilterLanes, &a3, sizeof a3);
+    std::memcpy(out + x, a.data(), sizeof a);
   }
-  for (; x + kFilterLanes <= n; x += kFilterLanes) {
-    FilterV a = g0 * load_fv<FilterV>(c + x);
-    for (int t = 1; t <= k.radius; ++t) {
-      a = a + k.taps[static_cast<std::size_t>(t)] *
-                  (load_fv<FilterV>(lo[t] + x) + load_fv<FilterV>(hi[t] + x));
-    }
-    std::memcpy(out + x, &a, sizeof a);
-  }
+  return x;
+}
+
+/// out[x] = taps[0] * c[x] + sum_t taps[t] * (lo[t][x] + hi[t][x]), t = 1..radius, summed in
+/// that order (the same bytes whatever the vector width). The filter loop of the row pass:
+/// blocks of four vectors, then two, then one, then single pixels.
+void symmetric_fir(float* __restrict out, const float* __restrict c, const float* const* lo,
+                   const float* const* hi, const GaussKernel& k, int n) noexcept {
+  int x = symmetric_fir_blocks<4>(out, c, lo, hi, k, 0, n);
+  x = symmetric_fir_blocks<2>(out, c, lo, hi, k, x, n);
+  x = symmetric_fir_blocks<1>(out, c, lo, hi, k, x, n);
   for (; x < n; ++x) {
-    float a = g0 * c[x];
+    float a = k.taps[0] * c[x];
     for (int t = 1; t <= k.radius; ++t) {
       a = a + k.taps[static_cast<std::size_t>(t)] * (lo[t][x] + hi[t][x]);
     }
