@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "disparity_thinning.hpp"  // NOLINT(bugprone-suspicious-include)
+
 namespace marvel::core::stereo {
 namespace {
 
@@ -17,17 +19,13 @@ constexpr long round_to_long(float v) noexcept {
 /// Flag bit of a cell already taken by a track while following (5-1).
 constexpr std::uint8_t kClaimed = 0x80;
 
-/// Thinning (3.3.1), in place: each run of adjacent matched cells in a row (widened by the
-/// +-epsilon vertical tolerance) becomes one cell: among the run's epipolar-row cells (all its
-/// cells if it has none), the one nearest the previous row's kept cell within c (least
-/// disparity variation), else the one nearest the run's centre. Rows are compacted: afterwards
-/// row i holds only its kept cells.
-void thin(const DisparityPlane& p, int jump, std::span<PlaneRow> rows, PlaneStats& st) noexcept {
+/// Thinning (3.3.1), in place, row by row (detail::thin_row): afterwards row i holds only its
+/// kept cells (rows are compacted).
+void thin(const DisparityPlane& p, int jump) noexcept {
   PlaneEntry* cells = p.cells.data();
   std::uint32_t read = p.offsets[0];
   std::uint32_t write = read;
   std::uint32_t prev_begin = write;
-  std::uint32_t prev_end = write;
   for (std::uint32_t i = 0; i < p.rows; ++i) {
     const std::uint32_t rb = read;
     const std::uint32_t re = p.offsets[i + 1];
@@ -35,68 +33,21 @@ void thin(const DisparityPlane& p, int jump, std::span<PlaneRow> rows, PlaneStat
     const std::uint32_t wb = write;
     p.offsets[i] = wb;
     if (p.horizontal[i] == 0) {
-      // The previous row's kept cells from the first one within c of the current run (runs
-      // ascend, so this only moves forward).
-      std::uint32_t prev = prev_begin;
-      std::uint32_t k = rb;
-      while (k < re) {
-        const std::uint32_t a = k;
-        std::uint32_t on_count = (cells[k].flags & kPlaneOnEpipolar) != 0 ? 1u : 0u;
-        while (k + 1 < re && cells[k + 1].column == cells[k].column + 1) {
-          ++k;
-          on_count += (cells[k].flags & kPlaneOnEpipolar) != 0 ? 1u : 0u;
-        }
-        const std::uint32_t b = k;
-        ++k;
-        const bool any_on = on_count > 0;
-        const int ca = cells[a].column;
-        const int cb = cells[b].column;
-        while (prev < prev_end && cells[prev].column < ca - jump) ++prev;
-        // One eligible cell (a single-cell run, or one epipolar-row cell): it is kept whatever
-        // the target.
-        const std::uint32_t eligible = any_on ? on_count : b - a + 1;
-        std::uint32_t keep = a;
-        if (eligible == 1) {
-          if (any_on) {
-            while ((cells[keep].flags & kPlaneOnEpipolar) == 0) ++keep;
-          }
-          cells[write++] = cells[keep];  // write <= a <= keep: never overwrites unread cells
-          continue;
-        }
-        // Target: the previous row's nearest kept cell within c, else the run centre (twice the
-        // target, so the centre of an even run is exact).
-        int target2 = ca + cb;
-        int best = jump + 1;
-        for (std::uint32_t q = prev; q < prev_end; ++q) {
-          const int c = cells[q].column;
-          if (c > cb + jump) break;
-          const int dist = c < ca ? ca - c : (c > cb ? c - cb : 0);
-          if (dist < best) {
-            best = dist;
-            target2 = 2 * c;
-          }
-        }
-        int keep_dist = -1;
-        for (std::uint32_t q = a; q <= b; ++q) {
-          if (any_on && (cells[q].flags & kPlaneOnEpipolar) == 0) continue;
-          const int c2 = 2 * cells[q].column;
-          const int dist = c2 > target2 ? c2 - target2 : target2 - c2;
-          if (keep_dist < 0 || dist < keep_dist) {
-            keep_dist = dist;
-            keep = q;
-          }
-        }
-        cells[write++] = cells[keep];  // write <= a <= keep: never overwrites unread cells
-      }
+      write += detail::thin_row(cells + rb, re - rb, cells + prev_begin, wb - prev_begin, jump,
+                                cells + wb);
     }
-    const std::uint32_t kept = write - wb;
-    st.cells += kept;
-    if (kept >= 1) rows[i].marks |= stage_mark::any_candidate;
-    if (kept == 1) rows[i].marks |= stage_mark::matched;
     prev_begin = wb;
-    prev_end = write;
   }
   p.offsets[p.rows] = write;
+}
+
+/// The thinning stage marks and count of a thinned plane (Fig. 3-11).
+void mark_thinned(const DisparityPlane& p, std::span<PlaneRow> rows, PlaneStats& st) noexcept {
+  for (std::uint32_t i = 0; i < p.rows; ++i) {
+    const std::uint32_t kept = p.offsets[i + 1] - p.offsets[i];
+    st.cells += kept;
+    rows[i].marks |= detail::thinned_row_marks(kept);
+  }
 }
 
 /// Contour following (5-1): scans rows for unclaimed cells and traces each, taking in the next
@@ -232,23 +183,38 @@ void flatten(PlaneScratch& s, PlaneStats& st) noexcept {
   }
 }
 
-/// Marks `bit` on the rows covered by exactly one surviving track of `list`. No cell of the
-/// lists it is called with is removed (chains before 5-2.c, pieces: runs of kept cells), so a
-/// track covers all its rows: the coverage is the prefix sum of +1 at each track's first row
-/// and -1 after its last.
-void mark_unique(std::span<const PlaneTrack> list, std::uint32_t n_rows, PlaneScratch& s,
-                 std::span<PlaneRow> rows, std::uint8_t bit) noexcept {
-  std::int32_t* delta = s.coverage_delta.data();
-  for (std::uint32_t i = 0; i <= n_rows; ++i) delta[i] = 0;
-  for (const PlaneTrack& t : list) {
-    if (t.removed) continue;
-    ++delta[t.first_row];
-    --delta[t.first_row + t.count];
+/// The stage marks of 5-2.a, 5-2.b and 5-2.c (Figs. 3-12..3-14), in one pass over the rows:
+/// extension on the rows covered by exactly one chain (all chains: 5-2.b has not run), figural
+/// on those covered by exactly one chain that passed 5-2.b, gradient on those covered by exactly
+/// one piece (after 5-2.c and its recheck; 5-3.a has not run). No cell of these lists is
+/// removed (chains: 5-2.c removes cells of their copies only as pieces; pieces: runs of kept
+/// cells), so a track covers all its rows: each coverage is the prefix sum of +1 at each
+/// track's first row and -1 after its last.
+void mark_unique(std::span<const PlaneTrack> chains, std::span<const PlaneTrack> pieces,
+                 std::uint32_t n_rows, PlaneScratch& s, std::span<PlaneRow> rows) noexcept {
+  std::array<std::int32_t, 3>* delta = s.coverage_delta.data();
+  for (std::uint32_t i = 0; i <= n_rows; ++i) delta[i] = {};
+  for (const PlaneTrack& t : chains) {
+    const std::int32_t kept = t.removed ? 0 : 1;
+    delta[t.first_row][0] += 1;
+    delta[t.first_row + t.count][0] -= 1;
+    delta[t.first_row][1] += kept;
+    delta[t.first_row + t.count][1] -= kept;
   }
-  std::int32_t coverage = 0;
+  for (const PlaneTrack& t : pieces) {
+    ++delta[t.first_row][2];
+    --delta[t.first_row + t.count][2];
+  }
+  std::int32_t extension = 0;
+  std::int32_t figural = 0;
+  std::int32_t gradient = 0;
   for (std::uint32_t i = 0; i < n_rows; ++i) {
-    coverage += delta[i];
-    if (coverage == 1) rows[i].marks |= bit;
+    extension += delta[i][0];
+    figural += delta[i][1];
+    gradient += delta[i][2];
+    rows[i].marks |= static_cast<std::uint8_t>((extension == 1 ? stage_mark::extension : 0) |
+                                               (figural == 1 ? stage_mark::figural : 0) |
+                                               (gradient == 1 ? stage_mark::gradient : 0));
   }
 }
 
@@ -542,7 +508,7 @@ Result<PlaneStats> process_disparity_plane(const DisparityPlane& plane, const Pl
     return std::unexpected(Error::invalid_argument);
   }
   PlaneStats st;
-  st.candidates = plane.offsets[plane.rows] - plane.offsets[0];
+  st.candidates = plane.thinned ? plane.candidates : plane.offsets[plane.rows] - plane.offsets[0];
   for (std::uint32_t i = 0; i < plane.rows; ++i) rows[i] = PlaneRow{};
   s.tracks.reset();
   s.chains.reset();
@@ -552,27 +518,26 @@ Result<PlaneStats> process_disparity_plane(const DisparityPlane& plane, const Pl
   if (plane.rows == 0) return st;
   const int jump = static_cast<int>(std::ceil(prm.contour_jump_px));
 
-  thin(plane, jump, rows, st);                        // 4 + thinning (3.3.1)
+  if (!plane.thinned) thin(plane, jump);  // 4 + thinning (3.3.1)
+  mark_thinned(plane, rows, st);
   follow(plane, jump, s, st);                         // 5-1
   extend(plane, prm.horizontal_extension_px, s, st);  // 5-2.a
   flatten(s, st);
-  mark_unique(s.chains.items(), plane.rows, s, rows, stage_mark::extension);
   for (PlaneTrack& c : s.chains.items()) {  // 5-2.b
     if (c.matched_count < prm.figural_continuity_length) {
       c.removed = true;
       ++st.removed_figural;
     }
   }
-  mark_unique(s.chains.items(), plane.rows, s, rows, stage_mark::figural);
   for (PlaneTrack& c : s.chains.items()) {  // 5-2.c
     if (!c.removed) {
       disparity_gradient(c, s.chain_cells.items().data() + c.cell_offset, prm, s, st);
     }
   }
-  make_pieces(s, prm, st);  // 5-2.c recheck
-  mark_unique(s.pieces.items(), plane.rows, s, rows, stage_mark::gradient);
-  subsume(s, prm, st);                  // 5-3.a
-  consistent(plane, s, prm, rows, st);  // 5-3.b
+  make_pieces(s, prm, st);                                               // 5-2.c recheck
+  mark_unique(s.chains.items(), s.pieces.items(), plane.rows, s, rows);  // Figs. 3-12..3-14
+  subsume(s, prm, st);                                                   // 5-3.a
+  consistent(plane, s, prm, rows, st);                                   // 5-3.b
   return st;
 }
 

@@ -10,6 +10,8 @@
 #include <emmintrin.h>
 #endif
 
+#include "disparity_thinning.hpp"  // NOLINT(bugprone-suspicious-include)
+
 namespace marvel::core::stereo {
 namespace {
 
@@ -175,6 +177,7 @@ struct ChannelContext {
   const EdgeMaps* right = nullptr;  ///< The right image's maps of the channel (sub-pixel x).
   /// Row offsets of the band in order of preference: 0, -1, +1, -2, +2, ...
   std::array<int, 2 * kMaxVerticalTolerance + 1> order{};
+  int jump = 0;  ///< c in whole columns (thinning, 3.3.1).
   bool use_coarse = false;
   float coarse_tolerance = 0.0f;
   bool is_output = false;
@@ -251,33 +254,51 @@ void mark_right_crossings(const EdgeMaps& maps, int width, int height, int eps,
   }
 }
 
-/// Fills the sparse disparity-space plane of one contour (3.3): row i lists, columns
-/// ascending, the right crossings of point i's contrast sign at x_i - (raw_min + k) for the
-/// columns k of the range, on the rows within +-epsilon of y_i + dy (kPlaneOnEpipolar for row
-/// y_i + dy itself): the band of right row y_i + dy. A cell's precise value comes from the
-/// nearest such row (y + dy, then -1, +1, -2, ...). Horizontal points get empty rows. With
-/// `window` (finer channels), the columns of a point are limited to those its coarser
-/// channel's matches allow (see MatchParams::coarse_search_window). Returns the cells that did
-/// not fit.
-std::uint32_t build_plane(const ChannelContext& cx, std::span<const EdgePoint> pts,
-                          const SupportGrid* window, const StereoWorkspaceView& ws) noexcept {
+/// The plane of one contour as built: its cells before thinning (the candidates) and those that
+/// did not fit kMaxPlaneEntries.
+struct BuiltPlane {
+  std::uint32_t candidates = 0;
+  std::uint32_t dropped = 0;
+};
+
+/// Fills the sparse disparity-space plane of one contour (3.3), thinned (3.3.1): row i lists,
+/// columns ascending, the right crossings of point i's contrast sign at x_i - (raw_min + k) for
+/// the columns k of the range, on the rows within +-epsilon of y_i + dy (kPlaneOnEpipolar for row
+/// y_i + dy itself): the band of right row y_i + dy; each row is thinned as soon as it is listed
+/// (detail::thin_row, against the previous row's kept cells), so only the kept cells are
+/// stored and given their precise values. A cell's precise value comes from the nearest row of
+/// the band with the crossing (y + dy, then -1, +1, -2, ...). Horizontal points get empty rows.
+/// With `window` (finer channels), the columns of a point are limited to those its coarser
+/// channel's matches allow (see MatchParams::coarse_search_window). Candidates beyond
+/// kMaxPlaneEntries (= the plane's capacity before thinning) are dropped, as a plane thinned
+/// after building would drop them.
+BuiltPlane build_plane(const ChannelContext& cx, std::span<const EdgePoint> pts,
+                       const SupportGrid* window, const StereoWorkspaceView& ws) noexcept {
   const auto cap = static_cast<std::uint32_t>(ws.plane_cells.size());
   const float raw_min = static_cast<float>(cx.cols.raw_min);
   // Output disparity d of column k is about raw_min + k + centre offset.
   const float column_of_d = -raw_min - cx.match->centre_offset_x_px;
   const int words = row_words(cx.width);
   const std::size_t row_stride = 2 * static_cast<std::size_t>(words);
-  std::uint32_t n = 0;
-  std::uint32_t dropped = 0;
+  PlaneEntry* cells = ws.plane_cells.data();
+  std::array<PlaneEntry, kMaxDisparities> listed;  // one row's candidates before thinning
+  BuiltPlane built;
+  std::uint32_t n = 0;           // kept cells
+  std::uint32_t prev_begin = 0;  // the previous row's kept cells: [prev_begin, n)
   ws.plane_offsets[0] = 0;
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const EdgePoint& p = pts[i];
     const bool horizontal = p.sign == EdgeSign::horizontal;
     ws.horizontal[i] = horizontal ? 1 : 0;
+    const std::uint32_t row_begin = n;
+    const auto end_row = [&] {
+      ws.plane_offsets[i + 1] = n;
+      prev_begin = row_begin;
+    };
     const int r = p.y_px + cx.dy;
     // No row of the band r - epsilon .. r + epsilon in the image: an empty row.
     if (horizontal || r + cx.eps < 0 || r - cx.eps >= cx.height) {
-      ws.plane_offsets[i + 1] = n;
+      end_row();
       continue;
     }
     const std::size_t sign_words = sign_index(p.sign) * static_cast<std::size_t>(words);
@@ -306,7 +327,7 @@ std::uint32_t build_plane(const ChannelContext& cx, std::span<const EdgePoint> p
     const int x_hi = std::min(cx.width - 1, base - k_lo);
     // Right x descending = column ascending.
     if (x_lo > x_hi) {
-      ws.plane_offsets[i + 1] = n;
+      end_row();
       continue;
     }
     const int w_hi = x_hi / 64;  // x_lo >= 0: plain divisions and remainders
@@ -314,6 +335,7 @@ std::uint32_t build_plane(const ChannelContext& cx, std::span<const EdgePoint> p
     const std::uint64_t mask_hi =
         x_hi % 64 == 63 ? ~std::uint64_t{0} : (std::uint64_t{2} << (x_hi % 64)) - 1;
     const std::uint64_t mask_lo = ~std::uint64_t{0} << (x_lo % 64);
+    std::uint32_t count = 0;
     for (int w = w_hi; w >= w_lo; --w) {
       const std::uint64_t on = on_row ? on_bits[w] : 0;
       const std::uint64_t near = near_bits[w];
@@ -323,34 +345,43 @@ std::uint32_t build_plane(const ChannelContext& cx, std::span<const EdgePoint> p
       while (any != 0) {
         const int bit = 63 - std::countl_zero(any);
         any &= ~(std::uint64_t{1} << bit);
-        const int x = w * 64 + bit;
-        const bool is_on = ((on >> bit) & 1u) != 0;
-        const auto flags = static_cast<std::uint8_t>((is_on ? kPlaneOnEpipolar : 0) |
+        const auto flags = static_cast<std::uint8_t>(((on >> bit) & 1u ? kPlaneOnEpipolar : 0) |
                                                      ((near >> bit) & 1u ? kPlaneNearEpipolar : 0));
-        // The sub-pixel x of the first row of the band with the crossing, in the order r + 0,
-        // -1, +1, -2, +2, ... (a near-only cell: some row other than r has it).
-        int yr = r;
-        if (!is_on) {
-          for (int a = 1; a <= 2 * cx.eps; ++a) {
-            yr = r + cx.order[static_cast<std::size_t>(a)];
-            if (yr < 0 || yr >= cx.height) continue;
-            const std::uint64_t* row_bits =
-                ws.right_bits.data() + static_cast<std::size_t>(yr) * row_stride + sign_words;
-            if ((row_bits[w] >> bit) & 1u) break;
-          }
-        }
-        const float xs = static_cast<float>(x) + cx.right->subpixel_dx(x, yr);
-        if (n >= cap) {
-          ++dropped;
-          continue;
-        }
-        ws.plane_cells[n++] =
-            PlaneEntry{(p.x_px - xs) - raw_min, static_cast<std::uint16_t>(base - x), flags};
+        listed[count++] =
+            PlaneEntry{0.0f, static_cast<std::uint16_t>(base - (w * 64 + bit)), flags};
       }
     }
-    ws.plane_offsets[i + 1] = n;
+    // The candidates that fit the plane's capacity before thinning.
+    const std::uint32_t room = cap - built.candidates;
+    built.dropped += count > room ? count - room : 0;
+    count = std::min(count, room);
+    built.candidates += count;
+    n += detail::thin_row(listed.data(), count, cells + prev_begin, row_begin - prev_begin, cx.jump,
+                          cells + n);
+    // The precise values of the kept cells: the sub-pixel x of the first row of the band with
+    // the crossing, in the order r + 0, -1, +1, -2, +2, ... (a near-only cell: some row other
+    // than r has it).
+    for (std::uint32_t q = row_begin; q < n; ++q) {
+      PlaneEntry& e = cells[q];
+      const int x = base - e.column;
+      int yr = r;
+      if ((e.flags & kPlaneOnEpipolar) == 0) {
+        const std::size_t w = static_cast<std::size_t>(x / 64);
+        const int bit = x % 64;
+        for (int a = 1; a <= 2 * cx.eps; ++a) {
+          yr = r + cx.order[static_cast<std::size_t>(a)];
+          if (yr < 0 || yr >= cx.height) continue;
+          const std::uint64_t* row_bits =
+              ws.right_bits.data() + static_cast<std::size_t>(yr) * row_stride + sign_words;
+          if ((row_bits[w] >> bit) & 1u) break;
+        }
+      }
+      const float xs = static_cast<float>(x) + cx.right->subpixel_dx(x, yr);
+      e.value = (p.x_px - xs) - raw_min;
+    }
+    end_row();
   }
-  return dropped;
+  return built;
 }
 
 /// Disparity marker, during a channel's final steps, of a match rejected by step 8 or by the
@@ -405,27 +436,55 @@ std::uint32_t recheck_figural(std::span<const EdgePoint> pts, std::span<float> d
 /// disparities lie within `gate_px` of its own (on a straight piece of the disparity-space
 /// contour, 5-2.c, the mean of a centred window is the line's value at the point; the mean
 /// averages out the positional noise of single crossings). Horizontal points keep their
-/// interpolated values. `measured` holds at least pts.size() values.
+/// interpolated values. `scratch` holds at least pts.size() + 2 * radius values.
 void smooth_along_contour(std::span<const EdgePoint> pts, std::span<float> d, int radius,
-                          float gate_px, std::span<float> measured) noexcept {
+                          float gate_px, std::span<float> scratch) noexcept {
   const auto n = static_cast<int>(pts.size());
-  // The measured disparities, NaN elsewhere (no gate admits a NaN): the window loop below has
-  // no branches. Adding 0 to the sums leaves them unchanged (they are never -0), so they are
-  // the same as summing only the admitted values. The window reads only `measured`, so the
-  // results go straight to d.
+  // The measured disparities, NaN elsewhere and for `radius` points beyond each end (no gate
+  // admits a NaN): the window loop below has no branches and a fixed length. Adding 0 to the
+  // sums leaves them unchanged (they are never -0), so they are the same as summing only the
+  // admitted values of the window clipped to the contour, in the same order. The window reads
+  // only `measured`, so the results go straight to d.
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  float* measured = scratch.data() + radius;
+  for (int q = -radius; q < 0; ++q) measured[q] = nan;
+  for (int q = n; q < n + radius; ++q) measured[q] = nan;
   for (int q = 0; q < n; ++q) {
     const auto uq = static_cast<std::size_t>(q);
-    measured[uq] = d[uq] != kNoDisparity && pts[uq].sign != EdgeSign::horizontal ? d[uq] : nan;
+    measured[q] = d[uq] != kNoDisparity && pts[uq].sign != EdgeSign::horizontal ? d[uq] : nan;
   }
-  for (int q = 0; q < n; ++q) {
-    const float dq = measured[static_cast<std::size_t>(q)];
+  int q = 0;
+#if defined(__SSE2__)
+  // Four points at a time, each lane summing its own window in the same order as below.
+  const __m128 gate = _mm_set1_ps(gate_px);
+  const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
+  const __m128 one = _mm_set1_ps(1.0f);
+  for (; q + 4 <= n; q += 4) {
+    const __m128 dq = _mm_loadu_ps(measured + q);
+    const int measured_lanes = _mm_movemask_ps(_mm_cmpord_ps(dq, dq));
+    if (measured_lanes == 0) continue;
+    __m128 sum = _mm_setzero_ps();
+    __m128 count = _mm_setzero_ps();
+    for (int r = q - radius; r <= q + radius; ++r) {
+      const __m128 v = _mm_loadu_ps(measured + r);
+      const __m128 ok = _mm_cmple_ps(_mm_and_ps(_mm_sub_ps(v, dq), abs_mask), gate);
+      sum = _mm_add_ps(sum, _mm_and_ps(ok, v));
+      count = _mm_add_ps(count, _mm_and_ps(ok, one));
+    }
+    alignas(16) float mean[4];
+    _mm_store_ps(mean, _mm_div_ps(sum, count));
+    for (int k = 0; k < 4; ++k) {
+      if ((measured_lanes >> k) & 1) d[static_cast<std::size_t>(q + k)] = mean[k];
+    }
+  }
+#endif
+  for (; q < n; ++q) {
+    const float dq = measured[q];
     if (std::isnan(dq)) continue;
     float sum = 0.0f;
     float count = 0.0f;
-    const int hi = std::min(q + radius, n - 1);
-    for (int r = std::max(q - radius, 0); r <= hi; ++r) {
-      const float v = measured[static_cast<std::size_t>(r)];
+    for (int r = q - radius; r <= q + radius; ++r) {
+      const float v = measured[r];
       const bool ok = std::fabs(v - dq) <= gate_px;
       sum += ok ? v : 0.0f;
       count += ok ? 1.0f : 0.0f;
@@ -450,7 +509,8 @@ Result<void> StereoMatcher::validate(const EdgeParams& edges, const MatchParams&
       std::fabs(m.vertical_offset_px) > 1000.0f || std::fabs(m.centre_offset_x_px) > 10000.0f ||
       std::fabs(m.min_disparity_px) > 10000.0f || std::fabs(m.max_disparity_px) > 10000.0f ||
       !(m.figural_continuity_fraction >= 0.0f) || m.figural_continuity_fraction > 100.0f ||
-      !(m.coarse_consistency_fraction >= 0.0f) || m.disparity_smoothing_points > 64) {
+      !(m.coarse_consistency_fraction >= 0.0f) ||
+      m.disparity_smoothing_points > kMaxSmoothingPoints) {
     return std::unexpected(Error::invalid_argument);
   }
   const DisparityColumns c = columns_of(m);
@@ -546,6 +606,11 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
         std::max(match_.plane.figural_continuity_length,
                  static_cast<std::uint32_t>(std::ceil(match_.figural_continuity_fraction * w)));
     ss.figural_continuity_length = cx.plane.figural_continuity_length;
+    // As the plane stage rounds c (an invalid c leaves 0 here; the plane stage refuses it).
+    const float c_px = cx.plane.contour_jump_px;
+    cx.jump = c_px >= 0.0f && c_px <= static_cast<float>(kMaxDisparities)
+                  ? static_cast<int>(std::ceil(c_px))
+                  : 0;
     cx.use_coarse = match_.coarse_to_fine && s > 0;
     cx.coarse_tolerance =
         s > 0 ? match_.coarse_consistency_fraction * edges_.filter_width_px[s - 1] : 0.0f;
@@ -571,10 +636,15 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
         ++ss.skipped_contours;
         continue;
       }
-      ss.plane.cells_dropped += build_plane(cx, pts, window, ws);
-      const DisparityPlane plane{ws.plane_cells, ws.plane_offsets.first(pts.size() + 1),
-                                 static_cast<std::uint32_t>(pts.size()), d_count,
-                                 ws.horizontal.first(pts.size())};
+      const BuiltPlane built = build_plane(cx, pts, window, ws);
+      ss.plane.cells_dropped += built.dropped;
+      const DisparityPlane plane{ws.plane_cells,
+                                 ws.plane_offsets.first(pts.size() + 1),
+                                 static_cast<std::uint32_t>(pts.size()),
+                                 d_count,
+                                 ws.horizontal.first(pts.size()),
+                                 true,
+                                 built.candidates};
       auto ps = process_disparity_plane(plane, cx.plane, *ws.plane_scratch, ws.rows,
                                         PlaneCheck::sizes);  // build_plane: ascending, in range
       if (!ps) return std::unexpected(ps.error());
@@ -675,19 +745,23 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
           c = 2;
         }
       }
-      for (std::size_t i = 0; i < all.size(); ++i) {
-        if (!matched_at(i)) continue;
-        const int xr = right_column(all[i], disparities[i]);
-        if (claimable(all[i], xr) && claims(xr, all[i].y_px + cx.dy) > 1) {
-          disparities[i] = match_.final_figural_recheck ? kRejectedDisparity : kNoDisparity;
-          ++ss.not_unique;
-        }
-      }
     }
-    // The final figural recheck, then disparity updating along each contour.
+    // Per contour (contours are consecutive runs of the points, in point order; points of no
+    // contour have no match): the uniqueness check of its matches, the final figural recheck,
+    // disparity updating along it, then its output.
     for (const EdgeContour& contour : contours) {
       const std::span<const EdgePoint> cp = all.subspan(contour.first, contour.count);
       const std::span<float> cd = disparities.subspan(contour.first, contour.count);
+      if (match_.unique_right_matches) {
+        for (std::size_t q = 0; q < cp.size(); ++q) {
+          if (!matched_at(contour.first + q)) continue;
+          const int xr = right_column(cp[q], cd[q]);
+          if (claimable(cp[q], xr) && claims(xr, cp[q].y_px + cx.dy) > 1) {
+            cd[q] = match_.final_figural_recheck ? kRejectedDisparity : kNoDisparity;
+            ++ss.not_unique;
+          }
+        }
+      }
       if (match_.final_figural_recheck) ss.removed_recheck += recheck_figural(cp, cd, cx.plane);
       for (float& v : cd) {
         if (v == kRejectedDisparity) v = kNoDisparity;
@@ -695,29 +769,29 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
       if (match_.disparity_smoothing_points > 0) {
         smooth_along_contour(cp, cd, static_cast<int>(match_.disparity_smoothing_points),
                              match_.plane.consistent_disparity_tolerance_px,
-                             ws.plane_scratch->unique_disparity);
+                             ws.plane_scratch->smoothing);
       }
-    }
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      const float d = disparities[i];
-      if (d == kNoDisparity) continue;
-      const EdgePoint& p = all[i];
-      marks[i] |= stage_mark::output;
-      ++ss.output;
-      finer.add(p.x_pixel, p.y_px, d, next_tolerance);
-      if (cx.is_output) {
-        MatchedEdgel e;
-        e.x_left_px = p.x_px;
-        e.y_px = p.y_px;
-        e.disparity_px = d;
-        e.contour = p.contour;
-        e.sign = p.sign;
-        e.scale = static_cast<std::uint8_t>(s);
-        e.interpolated = p.sign == EdgeSign::horizontal;  // 3.4.1: disparity from extension
-        if (out.push(e)) {
-          ++st.matched;
-        } else {
-          ++st.output_dropped;
+      for (std::size_t q = 0; q < cp.size(); ++q) {
+        const float d = cd[q];
+        if (d == kNoDisparity) continue;
+        const EdgePoint& p = cp[q];
+        marks[contour.first + q] |= stage_mark::output;
+        ++ss.output;
+        finer.add(p.x_pixel, p.y_px, d, next_tolerance);
+        if (cx.is_output) {
+          MatchedEdgel e;
+          e.x_left_px = p.x_px;
+          e.y_px = p.y_px;
+          e.disparity_px = d;
+          e.contour = p.contour;
+          e.sign = p.sign;
+          e.scale = static_cast<std::uint8_t>(s);
+          e.interpolated = p.sign == EdgeSign::horizontal;  // 3.4.1: disparity from extension
+          if (out.push(e)) {
+            ++st.matched;
+          } else {
+            ++st.output_dropped;
+          }
         }
       }
     }

@@ -1,9 +1,9 @@
 // Benchmark of the stereo stage: ms per pair (edges, matching) against OpenCV StereoBM and SGBM.
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <functional>
 #include <string>
 #include <vector>
@@ -27,9 +27,12 @@ namespace {
 /// The VGA rig (f = 8.5 mm, 0.0124 mm pixels, 4 in baseline): 0..140 px is infinity to 0.5 m.
 constexpr float kVgaMaxDisparity = 120.0f;
 
+/// CPU time of this thread, ms: what one core spends, whatever else the machine runs (a wall
+/// clock on a busy machine also counts the time other processes hold the core).
 double now_ms() {
-  using clock = std::chrono::steady_clock;
-  return std::chrono::duration<double, std::milli>(clock::now().time_since_epoch()).count();
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
 }
 
 double median_ms(int runs, const std::function<void()>& f) {
@@ -298,7 +301,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   std::printf(
-      "bench_stereo: mean over pairs of the median of %d runs, ms per pair, one core; ours = "
+      "bench_stereo: mean over pairs of the median of %d runs, thread CPU ms per pair, one core; "
+      "ours = "
       "edges + matching (3 channels), ratios ours / OpenCV (< 1: ours faster)\n",
       runs);
   // The thesis rig, 0..64 px (infinity to about 0.5 m), rendered Room 914.

@@ -20,6 +20,9 @@ inline constexpr std::uint32_t kMaxPlaneEntries = 65536;
 inline constexpr std::uint32_t kMaxPlaneTracks = 512;
 /// Most cells (points of all tracks) of one plane; more are counted as dropped.
 inline constexpr std::uint32_t kMaxPlaneCells = 8192;
+/// Largest window half-width of the matcher's disparity updating along a contour
+/// (MatchParams::disparity_smoothing_points).
+inline constexpr std::uint32_t kMaxSmoothingPoints = 64;
 /// Surviving candidate disparities kept per ambiguous contour point for coarse-to-fine (step 6).
 inline constexpr std::uint32_t kMaxRowCandidates = 4;
 
@@ -79,14 +82,19 @@ struct PlaneEntry {
 /// nonzero cells. Row i (contour point i) holds cells[offsets[i] .. offsets[i + 1]), columns
 /// strictly ascending; a cell is a match of point i at disparity column delta found on the
 /// epipolar row (kPlaneOnEpipolar) or only within +-epsilon of it (kPlaneNearEpipolar).
-/// `offsets` has rows + 1 entries. The caller fills it; processing thins it in place.
-/// `horizontal[i]` != 0 marks a horizontal left point (its row must be empty, 3.3).
+/// `offsets` has rows + 1 entries. The caller fills it; processing thins it in place, unless
+/// `thinned` says the caller has thinned every row already (3.3.1, as the plane stage does; the
+/// matcher thins each row as it builds it and gives the count of cells before thinning in
+/// `candidates`). `horizontal[i]` != 0 marks a horizontal left point (its row must be empty,
+/// 3.3).
 struct DisparityPlane {
   std::span<PlaneEntry> cells;
   std::span<std::uint32_t> offsets;
   std::uint32_t rows = 0;
   std::uint32_t disparities = 0;
   std::span<const std::uint8_t> horizontal;
+  bool thinned = false;
+  std::uint32_t candidates = 0;  ///< With `thinned`: the nonzero cells before thinning.
 };
 
 /// Outcome for one point of the contour.
@@ -150,8 +158,11 @@ struct PlaneScratch {
   FixedVector<PlaneCell, kMaxPlaneCells> track_cells;
   FixedVector<PlaneCell, kMaxPlaneCells> chain_cells;
   std::array<std::uint16_t, kMaxContourLength> coverage{};
-  std::array<std::int32_t, kMaxContourLength + 1> coverage_delta{};  ///< Track starts - ends.
-  std::array<float, kMaxContourLength> unique_disparity{};
+  /// Track starts - ends per row: chains, chains passing 5-2.b, pieces (the stage marks).
+  std::array<std::array<std::int32_t, 3>, kMaxContourLength + 1> coverage_delta{};
+  /// The matcher's disparity updating along a contour (MatchParams::disparity_smoothing_points):
+  /// a contour's measured disparities with kMaxSmoothingPoints of room on each side.
+  std::array<float, kMaxContourLength + 2 * kMaxSmoothingPoints> smoothing{};
   std::array<std::uint32_t, kMaxContourLength> segment_stack{};
   std::array<std::uint32_t, kMaxContourLength> breakpoints{};
   std::array<std::uint16_t, kMaxDisparities> histogram{};
