@@ -44,14 +44,13 @@ struct Times {
 
 /// Robot-turning extras of one 18-view data set, ms.
 struct TurnTimes {
-  double image_edges = 0.0;    ///< Left-image vertical edges, every view.
+  /// Left-image vertical edges and zero-crossing profile over every scale, every view
+  /// (features::build_turn_view).
+  double image_edges = 0.0;
   double edge_match = 0.0;     ///< Interval matching of the edges, every step.
-  double profiles = 0.0;       ///< Zero-crossing profiles over every scale, every view.
   double profile_match = 0.0;  ///< Profile match, every step (the worst case).
   double closure = 0.0;        ///< Closing step, loop closure, copies into the slots.
-  [[nodiscard]] double total() const {
-    return image_edges + edge_match + profiles + profile_match + closure;
-  }
+  [[nodiscard]] double total() const { return image_edges + edge_match + profile_match + closure; }
 };
 
 double median_of(std::vector<double> v) {
@@ -186,13 +185,11 @@ TEST_CASE("benchmark: one 8-view 288x227 data set from images to the floor grid"
       if (!ms) return t;
       const double odometry =
           k > 0 ? turn_plan.views[k].reported_deg - turn_plan.views[k - 1].reported_deg : 0.0;
-      const std::size_t finest = ms->scales - 1;
       double t0 = now_ms();
-      a.features.current_image_edges.clear();
-      ok = ok && core::features::extract_image_edges(
-                     a.stereo.left_points(finest), a.stereo.left_contours(finest),
-                     a.stereo.point_disparities(finest), rig, core::features::ImageEdgeParams{},
-                     a.features.vertical_edge_scratch(), a.features.current_image_edges)
+      ok = ok && core::features::build_turn_view(
+                     ws, ms->scales, rig, core::features::ImageEdgeParams{}, turn.profile,
+                     a.features.vertical_edge_scratch(), a.features.current_image_edges,
+                     a.features.current_profile)
                      .has_value();
       t.image_edges += now_ms() - t0;
       t0 = now_ms();
@@ -206,16 +203,6 @@ TEST_CASE("benchmark: one 8-view 288x227 data set from images to the floor grid"
                                     odometry, false, core::features::RotationSource::odometry});
       }
       t.edge_match += now_ms() - t0;
-      t0 = now_ms();
-      ok = ok && core::features::build_view_profile(a.stereo.left_points(0), rig, turn.profile,
-                                                    a.features.current_profile)
-                     .has_value();
-      for (std::size_t s = 1; s < ms->scales; ++s) {
-        ok = ok && core::features::add_to_view_profile(a.stereo.left_points(s), rig, turn.profile,
-                                                       a.features.current_profile)
-                       .has_value();
-      }
-      t.profiles += now_ms() - t0;
       t0 = now_ms();
       if (k > 0) {
         const auto p = core::features::measure_view_rotation_from_profiles(
@@ -260,18 +247,18 @@ TEST_CASE("benchmark: one 8-view 288x227 data set from images to the floor grid"
   const double views = 18.0;
   std::printf(
       "        robot turning, 18-view sequence of the same room, extra per data set: %.2f ms "
-      "(%.2f ms per view, %.0f %% of a turntable view's %.2f ms): left-image edges %.2f ms, "
-      "interval matching %.2f ms, zero-crossing profiles %.2f ms (%.2f ms per view), profile "
+      "(%.2f ms per view, %.0f %% of a turntable view's %.2f ms): left-image edges and "
+      "zero-crossing profiles %.2f ms (%.2f ms per view), interval matching %.2f ms, profile "
       "match of every step %.2f ms (%.2f ms per step), closing step + loop closure + slot "
       "copies %.2f ms; %zu of %zu steps measured from edges, %zu from profiles (every step "
       "tried), loop closure residual %.3f deg (%u of %u steps measured)\n",
       turn_total, turn_total / views, 100.0 * (turn_total / views) / (total / 8.0), total / 8.0,
-      turn_med(&TurnTimes::image_edges), turn_med(&TurnTimes::edge_match),
-      turn_med(&TurnTimes::profiles), turn_med(&TurnTimes::profiles) / views,
-      turn_med(&TurnTimes::profile_match), turn_med(&TurnTimes::profile_match) / (views - 1.0),
-      turn_med(&TurnTimes::closure), edges_measured / static_cast<std::size_t>(runs + 1),
-      static_cast<std::size_t>(views - 1.0), profile_measured / static_cast<std::size_t>(runs + 1),
-      last_closure.residual_deg, last_closure.measured, last_closure.steps);
+      turn_med(&TurnTimes::image_edges), turn_med(&TurnTimes::image_edges) / views,
+      turn_med(&TurnTimes::edge_match), turn_med(&TurnTimes::profile_match),
+      turn_med(&TurnTimes::profile_match) / (views - 1.0), turn_med(&TurnTimes::closure),
+      edges_measured / static_cast<std::size_t>(runs + 1), static_cast<std::size_t>(views - 1.0),
+      profile_measured / static_cast<std::size_t>(runs + 1), last_closure.residual_deg,
+      last_closure.measured, last_closure.steps);
   CHECK(turn_total > 0.0);
   CHECK(edges_measured > 0);
   const std::size_t used = max_matches * sizeof(core::MatchedEdgel) +

@@ -4,6 +4,7 @@ set(MARVEL_CORE_FEATURES_SOURCES
   geometry.cpp
   line_fit.cpp
   turn_loop_closure.cpp
+  turn_view.cpp
   vertical_edges.cpp
   view_assembly.cpp
   workspace.cpp)

@@ -161,37 +161,11 @@ Result<void> DataSetBuilder::extract() noexcept {
 
 Result<void> DataSetBuilder::measure_rotation(double heading_deg) noexcept {
   const TurnParams& t = params_.turn;
-  // The left image's significant vertical edges at the finest scale and its zero-crossing
-  // profile over every scale, from the matcher's contours of this view.
-  const auto points = [this](std::size_t s) {
-    return std::span<const EdgePoint>(stereo_.points[s]).first(stereo_.point_counts[s]);
-  };
-  const std::size_t scales = current_.match.scales;
-  current_image_edges_.reset();
-  if (scales > 0) {
-    const std::size_t finest = scales - 1;
-    auto edges = features::extract_image_edges(
-        points(finest),
-        std::span<const stereo::EdgeContour>(stereo_.contours[finest])
-            .first(stereo_.contour_counts[finest]),
-        std::span<const float>(stereo_.disparities[finest]).first(stereo_.point_counts[finest]),
-        rig_, t.image_edges, vertical_scratch_, current_image_edges_);
-    if (!edges) return std::unexpected(edges.error());
-    current_.image_edges = *edges;
-  }
-  if (auto built =
-          features::build_view_profile(scales > 0 ? points(0) : std::span<const EdgePoint>{}, rig_,
-                                       t.rotation.profile, current_profile_);
-      !built) {
-    return std::unexpected(built.error());
-  }
-  for (std::size_t s = 1; s < scales; ++s) {
-    if (auto more =
-            features::add_to_view_profile(points(s), rig_, t.rotation.profile, current_profile_);
-        !more) {
-      return std::unexpected(more.error());
-    }
-  }
+  auto edges = features::build_turn_view(stereo_, current_.match.scales, rig_, t.image_edges,
+                                         t.rotation.profile, vertical_scratch_,
+                                         current_image_edges_, current_profile_);
+  if (!edges) return std::unexpected(edges.error());
+  current_.image_edges = *edges;
   if (views_ == 0) {
     copy_edges(current_image_edges_, first_image_edges_);
     first_profile_ = current_profile_;

@@ -102,24 +102,14 @@ TurnSequence render_sequence(const std::string& room, int visit, const core::Ste
     w.matches.clear();
     const auto ms = matcher.run(v.left.view(), v.right.view(), w.stereo, w.matches);
     REQUIRE(ms.has_value());
-    const std::size_t finest = ms->scales - 1;
-    w.features.current_image_edges.clear();
-    REQUIRE(core::features::extract_image_edges(
-                w.stereo.left_points(finest), w.stereo.left_contours(finest),
-                w.stereo.point_disparities(finest), rig, core::features::ImageEdgeParams{},
-                w.features.vertical_edge_scratch(), w.features.current_image_edges)
-                .has_value());
     TurnView view;
-    view.edges.assign(w.features.current_image_edges.begin(), w.features.current_image_edges.end());
-    // The profile holds the crossings of every filter scale.
-    REQUIRE(core::features::build_view_profile(w.stereo.left_points(0), rig, params.profile,
-                                               *view.profile)
+    // The firmware's step (DataSetBuilder with TurnParams::measure): the finest scale's edges,
+    // the profile of every scale's crossings.
+    REQUIRE(core::features::build_turn_view(
+                w.stereo.view(), ms->scales, rig, core::features::ImageEdgeParams{}, params.profile,
+                w.features.vertical_edge_scratch(), w.features.current_image_edges, *view.profile)
                 .has_value());
-    for (std::size_t scale = 1; scale < ms->scales; ++scale) {
-      REQUIRE(core::features::add_to_view_profile(w.stereo.left_points(scale), rig, params.profile,
-                                                  *view.profile)
-                  .has_value());
-    }
+    view.edges.assign(w.features.current_image_edges.begin(), w.features.current_image_edges.end());
     t.views.push_back(std::move(view));
     if (k == 0) continue;
     t.truth.push_back(plan.views[k].true_deg - plan.views[k - 1].true_deg);

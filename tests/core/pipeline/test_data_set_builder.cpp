@@ -406,6 +406,23 @@ TEST_CASE("robot turning: rotations from edges, then profiles, then the loop clo
   }
   CHECK(odometry == closed);
 
+  // A view without matcher scales gives no edges and an empty profile; more scales than the
+  // workspace has are an error.
+  Arena& ar = arena();
+  const core::stereo::StereoWorkspaceView ws = ar.stereo.view();
+  const auto none =
+      core::features::build_turn_view(ws, 0, rig, {}, {}, ar.features.vertical_edge_scratch(),
+                                      ar.features.current_image_edges, ar.features.current_profile);
+  REQUIRE(none.has_value());
+  CHECK(none->edges == 0);
+  CHECK(ar.features.current_image_edges.empty());
+  CHECK(ar.features.current_profile.points == 0);
+  CHECK(ar.features.current_profile.bins > 0);
+  CHECK(core::features::build_turn_view(
+            ws, ws.point_counts.size() + 1, rig, {}, {}, ar.features.vertical_edge_scratch(),
+            ar.features.current_image_edges, ar.features.current_profile)
+            .error() == core::Error::invalid_argument);
+
   // Bad turning parameters are caught at begin().
   for (int which = 0; which < 3; ++which) {
     core::pipeline::DataSetParams p = *params;

@@ -11,6 +11,7 @@
 #include "marvel/core/features/geometry.hpp"
 #include "marvel/core/features/vertical_edges.hpp"
 #include "marvel/core/rig.hpp"
+#include "marvel/core/stereo/matcher.hpp"
 #include "marvel/core/stereo_types.hpp"
 
 namespace marvel::core::features {
@@ -215,6 +216,17 @@ struct IntervalMatchScratch {
                                                         const StereoRig& rig,
                                                         const ProfileParams& params,
                                                         ViewProfile& out) noexcept;
+
+/// What one view gives the robot-turning measurement, from the stereo matcher's run on it
+/// (`stereo` after StereoMatcher::run, `scales` its MatchStats::scales): the left image's
+/// significant vertical edges at the finest scale (extract_image_edges with that scale's
+/// contours and disparities; `edges` is cleared first, overflow counted by it) and its
+/// zero-crossing profile over every scale (build_view_profile, then add_to_view_profile).
+/// No scales: no edges and an empty profile. Errors are those stages' errors.
+[[nodiscard]] Result<ImageEdgeStats> build_turn_view(
+    const stereo::StereoWorkspaceView& stereo, std::size_t scales, const StereoRig& rig,
+    const ImageEdgeParams& edge_params, const ProfileParams& profile_params,
+    VerticalEdgeScratch scratch, Bounded<ImageEdge>& edges, ViewProfile& profile) noexcept;
 
 /// Measures the rotation between two views from their zero-crossing profiles (built with the
 /// same rig and parameters): the shift within odometry_tolerance_deg of the odometry's rotation
