@@ -193,8 +193,8 @@ RecognitionResult<ModelMatch> Recogniser::match(std::span<const model::ModelPoin
   for (std::size_t k = 0; k < n_alignments; ++k) {
     const Transform2 initial =
         k < alignments_.size() ? alignments_[k].model_to_data : seeds[k - alignments_.size()];
-    const Refinement refined =
-        refine_alignment(model_points, model_weight, data_index_, initial, params_);
+    const Refinement refined = refine_alignment(model_points, model_weight, data_index_, initial,
+                                                params_, scratch_.refine_hits);
     if (refined.rejected_early) {
       ++stats.rejected_early;
       continue;

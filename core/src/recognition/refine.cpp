@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "marvel/core/eigen.hpp"
 
@@ -18,21 +19,23 @@ struct Pass {
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
 };
 
-template <bool kNormalEquations>
-Pass accumulate(std::span<const PlanePoint> model, const PointIndex& data, const Transform2& t,
-                double radius_ft) noexcept {
+// One pass over the model transformed by t; `find(i, x, y)` gives model point i's nearest data
+// point from its transformed position.
+template <bool kNormalEquations, class Find>
+Pass accumulate_with(std::span<const PlanePoint> model, const PointIndex& data, const Transform2& t,
+                     Find&& find) noexcept {
   Pass pass;
   const double c = std::cos(t.theta_rad);
   const double s = std::sin(t.theta_rad);
   double a02 = 0.0, a12 = 0.0, a22 = 0.0, sw = 0.0, b0 = 0.0, b1 = 0.0, b2 = 0.0;
   const std::span<const PlanePoint> d = data.points();
-  const PointIndex::Searcher search = data.searcher(radius_ft);
-  for (const PlanePoint& m : model) {
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    const PlanePoint& m = model[i];
     const double rx = c * m.x_ft - s * m.y_ft;  // rotated, before translation
     const double ry = s * m.x_ft + c * m.y_ft;
     const double x = rx + t.x_ft;
     const double y = ry + t.y_ft;
-    const Nearest hit = search.nearest(x, y);
+    const Nearest hit = find(i, x, y);
     if (!hit.found()) continue;
     const double w = m.weight;
     pass.sums.matched_weight += w;
@@ -57,6 +60,32 @@ Pass accumulate(std::span<const PlanePoint> model, const PointIndex& data, const
     pass.b << b0, b1, b2;
   }
   return pass;
+}
+
+// A pass searching the data index; each answer is kept in `hits` when given.
+template <bool kNormalEquations>
+Pass accumulate(std::span<const PlanePoint> model, const PointIndex& data, const Transform2& t,
+                double radius_ft, std::span<Nearest> hits = {}) noexcept {
+  const PointIndex::Searcher search = data.searcher(radius_ft);
+  const bool keep = !hits.empty();
+  return accumulate_with<kNormalEquations>(model, data, t, [&](std::size_t i, double x, double y) {
+    const Nearest hit = search.nearest(x, y);
+    if (keep) hits[i] = hit;
+    return hit;
+  });
+}
+
+// A pass at radius_ft from the answers `hits` of the same transform at a radius not smaller:
+// the nearest point within the larger radius is the answer when it is within radius_ft (equal
+// distances resolve to the same lowest source), otherwise there is none. `hits` is narrowed.
+Pass accumulate_from_hits(std::span<const PlanePoint> model, const PointIndex& data,
+                          const Transform2& t, double radius_ft, std::span<Nearest> hits) noexcept {
+  const double r2 = radius_ft * radius_ft;
+  return accumulate_with<true>(model, data, t, [&](std::size_t i, double, double) {
+    Nearest& hit = hits[i];
+    if (hit.found() && !(hit.distance2_ft2 <= r2)) hit = Nearest{};
+    return hit;
+  });
 }
 
 bool solve(const Pass& pass, const Transform2& t, Transform2& next) noexcept {
@@ -121,7 +150,18 @@ bool least_squares_step(std::span<const PlanePoint> model, const PointIndex& dat
 Refinement refine_alignment(std::span<const PlanePoint> model, double model_total_weight,
                             const PointIndex& data, const Transform2& initial,
                             const RecognitionParams& params) noexcept {
+  return refine_alignment(model, model_total_weight, data, initial, params, {});
+}
+
+Refinement refine_alignment(std::span<const PlanePoint> model, double model_total_weight,
+                            const PointIndex& data, const Transform2& initial,
+                            const RecognitionParams& params, std::span<Nearest> hits) noexcept {
   Refinement out;
+  // The answers of the current transform and of the trial one (swapped when it is accepted).
+  const bool reuse = hits.size() >= 2 * model.size();
+  std::span<Nearest> current_hits = reuse ? hits.first(model.size()) : std::span<Nearest>{};
+  std::span<Nearest> trial_hits =
+      reuse ? hits.subspan(model.size(), model.size()) : std::span<Nearest>{};
   out.model_to_data = initial;
   const double g2 = params.grid_size_ft * params.grid_size_ft;
   const double delta1 = params.variance_small_squares2 * g2;
@@ -131,7 +171,9 @@ Refinement refine_alignment(std::span<const PlanePoint> model, double model_tota
   for (std::uint32_t k = 0; k < radii; ++k) {
     RadiusPass& pass = out.passes[k];
     pass.radius_ft = search_radius_ft(params, k);
-    Pass current = accumulate<true>(model, data, t, pass.radius_ft);
+    Pass current = reuse && k > 0 && pass.radius_ft <= out.passes[k - 1].radius_ft
+                       ? accumulate_from_hits(model, data, t, pass.radius_ft, current_hits)
+                       : accumulate<true>(model, data, t, pass.radius_ft, current_hits);
     if (k == 0) {
       out.initial_matched_weight = current.sums.matched_weight;
       if (current.sums.matched_weight < params.early_reject_model_fraction * model_total_weight) {
@@ -149,7 +191,7 @@ Refinement refine_alignment(std::span<const PlanePoint> model, double model_tota
         pass.stop = StopReason::degenerate;
         break;
       }
-      const Pass trial = accumulate<true>(model, data, next, pass.radius_ft);
+      const Pass trial = accumulate<true>(model, data, next, pass.radius_ft, trial_hits);
       const double s_old = current.sums.variance_ft2();
       const double s_new = trial.sums.variance_ft2();
       if (!(s_new <= s_old)) {
@@ -158,6 +200,7 @@ Refinement refine_alignment(std::span<const PlanePoint> model, double model_tota
       }
       t = next;
       current = trial;
+      std::swap(current_hits, trial_hits);
       ++pass.updates;
       if (s_new < delta1) {
         pass.stop = StopReason::variance_small;

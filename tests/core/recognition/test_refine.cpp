@@ -106,6 +106,154 @@ TEST_CASE("point index: nearest within the radius, ties to the lowest source, bo
   CHECK(wide.nearest(999.5, 5.0, 1.0).found());
 }
 
+TEST_CASE("point index: radius tables answer exactly as the cell scan and a brute-force scan") {
+  auto& ws = recognition_workspace();
+  const RadiusTableStorage storage{ws.radius_cells, ws.radius_slots};
+  std::mt19937 rng(17);
+  // Clouds on a 0.5 ft lattice (many equal distances: the tie rule is exercised), scattered
+  // clouds far from the origin, and a set wider than the table's 64 cells.
+  for (int trial = 0; trial < 12; ++trial) {
+    const double offset = trial % 3 == 2 ? 1.0e5 : 0.0;
+    const double width = trial == 11 ? 400.0 : 30.0;
+    std::uniform_int_distribution<int> lattice(0, static_cast<int>(width * 2.0));
+    std::uniform_real_distribution<double> anywhere(0.0, width);
+    std::vector<PlanePoint> points;
+    for (std::uint32_t i = 0; i < 150; ++i) {
+      const bool on_lattice = trial % 2 == 0;
+      const double x = on_lattice ? 0.5 * lattice(rng) : anywhere(rng);
+      const double y = on_lattice ? 0.5 * lattice(rng) : anywhere(rng);
+      points.push_back({x + offset, y - offset, 1.0, i});
+    }
+    if (trial == 4) points.resize(1);
+    PointIndex scan;
+    REQUIRE(scan.build(points, 3.0, ws.model_cells, ws.model_points).has_value());
+    PointIndex tabled;
+    REQUIRE(tabled.build(points, 3.0, ws.data_cells, ws.data_points).has_value());
+    const std::vector<double> radii{3.0, 2.0, 1.0, 1.0, 0.5};
+    CHECK(tabled.add_radius_tables(radii, 1.0, storage) == 4);  // distinct radii
+    CHECK(tabled.tables() == 4);
+    CHECK(tabled.tables_dropped() == 0);
+    std::uniform_real_distribution<double> q(-5.0, width + 5.0);
+    std::uniform_int_distribution<int> pick(0, static_cast<int>(points.size()) - 1);
+    int compared = 0;
+    for (int k = 0; k < 3000; ++k) {
+      // Random positions, lattice positions (exact ties) and positions at a point +- a radius.
+      double x = q(rng) + offset;
+      double y = q(rng) - offset;
+      if (k % 3 == 1) {
+        x = 0.5 * lattice(rng) + offset;
+        y = 0.5 * lattice(rng) - offset;
+      } else if (k % 3 == 2) {
+        const PlanePoint& p = points[static_cast<std::size_t>(pick(rng))];
+        x = p.x_ft + radii[static_cast<std::size_t>(k) % radii.size()];
+        y = p.y_ft;
+      }
+      for (const double r : radii) {
+        const Nearest a = scan.nearest(x, y, r);
+        const Nearest b = tabled.nearest(x, y, r);
+        std::uint32_t who = Nearest::kNone;
+        double best = r * r;
+        for (const PlanePoint& p : points) {
+          const double dx = p.x_ft - x;
+          const double dy = p.y_ft - y;
+          const double d2 = dx * dx + dy * dy;
+          if (d2 < best || (d2 == best && (who == Nearest::kNone || p.source < who))) {
+            best = d2;
+            who = p.source;
+          }
+        }
+        REQUIRE(a.found() == (who != Nearest::kNone));
+        REQUIRE(b.found() == a.found());
+        if (!a.found()) continue;
+        ++compared;
+        CHECK(scan.points()[a.slot].source == who);
+        CHECK(tabled.points()[b.slot].source == who);
+        CHECK(b.distance2_ft2 == a.distance2_ft2);
+      }
+    }
+    CHECK(compared > 0);
+    CHECK_FALSE(tabled.nearest(std::nan(""), 0.0, 1.0).found());
+    CHECK_FALSE(tabled.nearest(offset - 1.0e4, 0.0, 3.0).found());
+  }
+}
+
+TEST_CASE("point index: radius tables that do not fit are dropped, the answers unchanged") {
+  auto& ws = recognition_workspace();
+  const auto cloud = scattered(120, 23, 0.5);
+  PointIndex index;
+  REQUIRE(index.build(cloud, 3.0, ws.data_cells, ws.data_points).has_value());
+  const std::vector<double> radii{3.0, 1.0};
+  // Room for the lists of radius 1 only (a point is a candidate of about 8 cells of 1 ft).
+  const std::span<std::uint16_t> few(ws.radius_slots.data(), 12 * cloud.size());
+  CHECK(index.add_radius_tables(radii, 1.0, {ws.radius_cells, few}) == 1);
+  CHECK(index.tables_dropped() == 1);
+  // No cell storage: no tables.
+  CHECK(index.add_radius_tables(radii, 1.0, {{}, few}) == 0);
+  CHECK(index.tables_dropped() == 2);
+  CHECK(index.tables() == 0);
+  REQUIRE(index.add_radius_tables(radii, 1.0, {ws.radius_cells, few}) == 1);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> q(-14.0, 14.0);
+  for (int k = 0; k < 500; ++k) {
+    const double x = q(rng);
+    const double y = q(rng);
+    for (const double r : radii) {
+      std::uint32_t who = Nearest::kNone;
+      double best = r * r;
+      for (const PlanePoint& p : cloud) {
+        const double d2 = (p.x_ft - x) * (p.x_ft - x) + (p.y_ft - y) * (p.y_ft - y);
+        if (d2 < best || (d2 == best && (who == Nearest::kNone || p.source < who))) {
+          best = d2;
+          who = p.source;
+        }
+      }
+      const Nearest got = index.nearest(x, y, r);
+      REQUIRE(got.found() == (who != Nearest::kNone));
+      if (got.found()) CHECK(index.points()[got.slot].source == who);
+    }
+  }
+}
+
+TEST_CASE("refinement: matches carried from a larger radius give the same refinement") {
+  auto& ws = recognition_workspace();
+  std::mt19937 rng(29);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  RecognitionParams no_delta1;
+  no_delta1.variance_small_squares2 = 0.0;
+  for (const RecognitionParams& params : {RecognitionParams{}, no_delta1}) {
+    for (std::uint32_t seed = 1; seed <= 6; ++seed) {
+      const auto model = scattered(80, seed, 1.0);
+      auto data = transformed(model, {2.0, -1.0, deg(20.0)});
+      for (PlanePoint& p : data) {
+        p.x_ft += noise(rng);
+        p.y_ft += noise(rng);
+      }
+      data.resize(60);  // some model points unmatched
+      PointIndex index = index_of(data);
+      if (seed % 2 == 0) {  // half with the radius tables (as the recogniser's data index)
+        const std::vector<double> radii{3.0, 2.0, 1.0};
+        REQUIRE(index.add_radius_tables(radii, 1.0, {ws.radius_cells, ws.radius_slots}) == 3);
+      }
+      const Transform2 initial{2.4, -0.6, deg(16.0)};
+      const Refinement plain = refine_alignment(model, total_weight(model), index, initial, params);
+      const Refinement carried =
+          refine_alignment(model, total_weight(model), index, initial, params, ws.refine_hits);
+      REQUIRE(plain.pass_count == carried.pass_count);
+      CHECK(plain.updates == carried.updates);
+      CHECK(plain.model_to_data.x_ft == carried.model_to_data.x_ft);
+      CHECK(plain.model_to_data.y_ft == carried.model_to_data.y_ft);
+      CHECK(plain.model_to_data.theta_rad == carried.model_to_data.theta_rad);
+      for (std::uint32_t k = 0; k < plain.pass_count; ++k) {
+        CHECK(plain.passes[k].stop == carried.passes[k].stop);
+        CHECK(plain.passes[k].sums.matched == carried.passes[k].sums.matched);
+        CHECK(plain.passes[k].sums.weighted_sq == carried.passes[k].sums.weighted_sq);
+        CHECK(plain.passes[k].variance_ft2 == carried.passes[k].variance_ft2);
+      }
+      CHECK(plain.passes[plain.pass_count - 1].sums.matched > 30);
+    }
+  }
+}
+
 TEST_CASE("least squares: a known rotation and translation is recovered exactly (noise-free)") {
   const auto model = scattered(60, 1);
   const Transform2 truth{2.5, -1.25, deg(23.0)};

@@ -31,6 +31,9 @@ struct RecognitionScratch {
   /// The data index's radius tables (PointIndex::add_radius_tables()); kRadiusSlotsPerPoint
   /// slots per data point suffice for the thesis' radii. Empty or short spans only cost speed.
   RadiusTableStorage radius_tables{};
+  /// 2 x the model capacity: the refinement's matches of the current and the trial transform
+  /// (refine_alignment()). Empty or short only costs speed.
+  std::span<Nearest> refine_hits{};
 };
 
 /// How a match against one model ended.

@@ -86,4 +86,14 @@ struct Refinement {
                                           const Transform2& initial,
                                           const RecognitionParams& params) noexcept;
 
+/// As above, with `hits` (at least 2 model.size() entries, else unused) keeping each model
+/// point's nearest data point of the current transform: the first pass at a smaller radius then
+/// takes its matches from those of the larger one (the nearest point within r is the nearest
+/// within R > r when it is within r) instead of searching again. Same result.
+[[nodiscard]] Refinement refine_alignment(std::span<const PlanePoint> model,
+                                          double model_total_weight, const PointIndex& data,
+                                          const Transform2& initial,
+                                          const RecognitionParams& params,
+                                          std::span<Nearest> hits) noexcept;
+
 }  // namespace marvel::core::recognition

@@ -35,6 +35,7 @@ struct RecognitionWorkspace {
   std::array<std::uint32_t, kRadiusTableCellEntries> radius_cells{};
   static_assert(P.max_data_points <= 0xFFFFu, "radius tables hold 16-bit slots");
   std::array<std::uint16_t, kRadiusSlotsPerPoint * P.max_data_points> radius_slots{};
+  std::array<Nearest, 2 * P.max_model_points> refine_hits{};
   /// Two data sets combined for a second attempt (combine_data_sets()).
   FixedVector<features::DataPoint, P.max_data_points> combined_data;
 
@@ -46,7 +47,8 @@ struct RecognitionWorkspace {
             model_cells,
             {hough_buckets, hough_touched},
             alignment_candidates,
-            {radius_cells, radius_slots}};
+            {radius_cells, radius_slots},
+            refine_hits};
   }
 };
 
