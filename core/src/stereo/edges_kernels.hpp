@@ -261,6 +261,14 @@ struct RowBits {
   BitWord* le_down;   ///< |v(x, y)| <= |v(x, y + 1)| (written when row y + 1 is known).
 };
 
+/// The kLanes bits of pixels x.. (x a multiple of 8) into a plane (bit planes are
+/// byte-addressed, little-endian words).
+[[gnu::always_inline]] inline void put_lanes(BitWord* plane, int x, unsigned bits) noexcept {
+  for (int i = 0; i < kLanes / 8; ++i) {
+    reinterpret_cast<unsigned char*>(plane)[x / 8 + i] = static_cast<unsigned char>(bits >> 8 * i);
+  }
+}
+
 /// Set bits among the kLanes low bits of `bits` (a table lookup per byte).
 [[gnu::always_inline]] inline std::uint32_t lane_count(unsigned bits) noexcept {
   std::uint32_t n = 0;
@@ -280,46 +288,41 @@ struct RowBits {
 }
 
 /// big, nonneg and le_right of row `m` into `b`, and le_down of the row above (`up`, pixels
-/// of row `u`) when `up` is given. A word at a time: its lanes of 8 pixels, then the tail pixel
-/// by pixel, each word stored once.
+/// of row `u`) when `up` is given. Lanes of 8 pixels, then the tail pixel by pixel.
 void row_bits(const float* __restrict m, const float* __restrict u, int w, float dead_zone,
               const RowBits& b, BitWord* up_le_down, int words) noexcept {
+  for (int i = 0; i < words; ++i) {
+    b.big[i] = 0;
+    b.nonneg[i] = 0;
+    b.le_right[i] = 0;
+    if (up_le_down != nullptr) up_le_down[i] = 0;
+  }
   IV next_lane;  // lane i + 1, the last lane itself (a vector ending the row has no right pixel)
   for (int i = 0; i < kLanes; ++i) next_lane[i] = std::min(i + 1, kLanes - 1);
-  for (int i = 0; i < words; ++i) {
-    std::uint64_t big = 0, nonneg = 0, le_right = 0, le_down = 0;
-    const int x0 = 64 * i;
-    const int x1 = std::min(x0 + 64, w);
-    int x = x0;
-    for (; x + kLanes <= x1; x += kLanes) {
-      const int at = x - x0;
-      const FV c = load_fv(m + x);
-      const FV ac = abs_of(c);
-      big |= static_cast<std::uint64_t>(lane_bits(IV(ac > dead_zone))) << at;
-      nonneg |= static_cast<std::uint64_t>(lane_bits(IV(c >= 0.0f))) << at;
-      const bool inner = x + kLanes < w;
-      const FV r = inner ? load_fv(m + x + 1) : __builtin_shuffle(c, next_lane);
-      const unsigned last = inner ? 0u : 1u << (kLanes - 1);
-      le_right |= static_cast<std::uint64_t>(lane_bits(IV(ac <= abs_of(r))) & ~last) << at;
-      if (up_le_down != nullptr) {
-        le_down |= static_cast<std::uint64_t>(lane_bits(IV(abs_of(load_fv(u + x)) <= ac))) << at;
-      }
+  int x = 0;
+  for (; x + kLanes <= w; x += kLanes) {
+    const FV c = load_fv(m + x);
+    const FV ac = abs_of(c);
+    put_lanes(b.big, x, lane_bits(IV(ac > dead_zone)));
+    put_lanes(b.nonneg, x, lane_bits(IV(c >= 0.0f)));
+    const bool inner = x + kLanes < w;
+    const FV r = inner ? load_fv(m + x + 1) : __builtin_shuffle(c, next_lane);
+    const unsigned last = inner ? 0u : 1u << (kLanes - 1);
+    put_lanes(b.le_right, x, lane_bits(IV(ac <= abs_of(r))) & ~last);
+    if (up_le_down != nullptr) {
+      put_lanes(up_le_down, x, lane_bits(IV(abs_of(load_fv(u + x)) <= ac)));
     }
-    for (; x < x1; ++x) {
-      const float c = m[x];
-      const float ac = abs_of(c);
-      const int at = x - x0;
-      big |= static_cast<std::uint64_t>(ac > dead_zone ? 1 : 0) << at;
-      nonneg |= static_cast<std::uint64_t>(c >= 0.0f ? 1 : 0) << at;
-      if (x + 1 < w) le_right |= static_cast<std::uint64_t>(ac <= abs_of(m[x + 1]) ? 1 : 0) << at;
-      if (up_le_down != nullptr) {
-        le_down |= static_cast<std::uint64_t>(abs_of(u[x]) <= ac ? 1 : 0) << at;
-      }
-    }
-    b.big[i] = big;
-    b.nonneg[i] = nonneg;
-    b.le_right[i] = le_right;
-    if (up_le_down != nullptr) up_le_down[i] = le_down;
+  }
+  for (; x < w; ++x) {
+    const float c = m[x];
+    const float ac = abs_of(c);
+    const auto bit = [&](BitWord* plane, bool on) {
+      plane[x / 64] |= static_cast<std::uint64_t>(on ? 1 : 0) << (x % 64);
+    };
+    bit(b.big, ac > dead_zone);
+    bit(b.nonneg, c >= 0.0f);
+    if (x + 1 < w) bit(b.le_right, ac <= abs_of(m[x + 1]));
+    if (up_le_down != nullptr) bit(up_le_down, abs_of(u[x]) <= ac);
   }
 }
 

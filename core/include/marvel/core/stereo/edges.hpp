@@ -109,11 +109,11 @@ struct EdgeMaps {
 /// along x and y; float, borders replicated), non-trivial zero
 /// crossings marked by contrast sign, and (when `points`/`contours` are given) 8-connected
 /// contours ordered by arc length. Deterministic: the same input gives the same bytes out
-/// (also between the baseline and the AVX2 build of the kernels on x86-64). The response is
-/// del^2 G up to discretisation: against del^2 G sampled with 6 sigma support (synthetic
-/// 288x227 image, rms, after normalising by the unit-step slope) it differs by 0.07%, 0.17% and
-/// 1.6% at w = 12, 8, 4, where the earlier sampled del^2 G cut at 3 sigma differed by 2.5%, 1.5%
-/// and 0.3% (test_edges.cpp measures the resulting zero-crossing maps).
+/// (also between the baseline, the AVX2 and the AVX-512F builds of the kernels on x86-64). The
+/// response is del^2 G up to discretisation: against del^2 G sampled with 6 sigma support
+/// (synthetic 288x227 image, rms, after normalising by the unit-step slope) it differs by 0.07%,
+/// 0.17% and 1.6% at w = 12, 8, 4, where the earlier sampled del^2 G cut at 3 sigma differed
+/// by 2.5%, 1.5% and 0.3% (test_edges.cpp measures the resulting zero-crossing maps).
 class EdgeDetector {
  public:
   constexpr explicit EdgeDetector(const EdgeParams& params) noexcept : params_(params) {}
