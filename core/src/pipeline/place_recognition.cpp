@@ -86,7 +86,7 @@ std::expected<bool, PlaceError> PlaceRecogniser::search(bool neighbourhood,
     // The extra initial alignment: the caller's seed for this model, else the identity if asked.
     std::span<const cr::Transform2> extra{};
     for (const PlaceSeed& seed : seeds) {
-      if (seed.place == rec.id) {
+      if (seed.place == rec.id && seed.align) {
         seeds_[n] = seed.model_to_data;
         extra = seeds_.subspan(n, 1);
         break;
@@ -102,6 +102,7 @@ std::expected<bool, PlaceError> PlaceRecogniser::search(bool neighbourhood,
   if (!res) return std::unexpected(from(PlaceError::Step::recognition, res.error()));
   result = *res;
   d.candidates += res->candidates;
+  gate_passes(n, seeds, d, result);
   // The closest candidate, for the report when none passes or nearly passes.
   for (std::size_t i = 0; i < n; ++i) {
     const cr::CandidateOutcome& o = outcomes_[i];
@@ -114,6 +115,85 @@ std::expected<bool, PlaceError> PlaceRecogniser::search(bool neighbourhood,
     }
   }
   return true;
+}
+
+namespace {
+
+/// Passes before near misses; then more model, more data, lower index (as the database search).
+bool contends_before(const cr::CandidateOutcome& a, std::uint32_t ia, const cr::CandidateOutcome& b,
+                     std::uint32_t ib) noexcept {
+  if (a.passed != b.passed) return a.passed;
+  if (a.match.model_fraction != b.match.model_fraction) {
+    return a.match.model_fraction > b.match.model_fraction;
+  }
+  if (a.match.data_fraction != b.match.data_fraction) {
+    return a.match.data_fraction > b.match.data_fraction;
+  }
+  return ia < ib;
+}
+
+}  // namespace
+
+void PlaceRecogniser::gate_passes(std::size_t n, std::span<const PlaceSeed> seeds, PlaceDecision& d,
+                                  cr::DatabaseResult& result) noexcept {
+  bool any = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    cr::CandidateOutcome& o = outcomes_[i];
+    if (!o.valid || !o.passed) continue;
+    for (const PlaceSeed& seed : seeds) {
+      if (seed.place != candidates_[i].id) continue;
+      if (seed.gate_ft > 0.0 || seed.gate_rad > 0.0) {
+        const PoseDifference e =
+            pose_difference(o.match.robot_pose, cr::robot_pose_in_model(seed.model_to_data));
+        if ((seed.gate_ft > 0.0 && !(e.distance_ft <= seed.gate_ft)) ||
+            (seed.gate_rad > 0.0 && !(e.angle_rad <= seed.gate_rad))) {
+          o.passed = false;
+          o.near_miss = false;
+          ++d.refused;
+          any = true;
+        }
+      }
+      break;
+    }
+  }
+  if (!any) return;
+  // The verdict and the contenders again, from the outcomes (as recognise_candidates does).
+  result.passed = 0;
+  result.near_misses = 0;
+  result.best = cr::DatabaseResult::kNone;
+  result.contenders.reset();
+  std::array<std::uint32_t, cr::kMaxContenders> top{};
+  std::size_t n_top = 0;
+  std::uint32_t contenders = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const cr::CandidateOutcome& o = outcomes_[i];
+    if (!o.valid || !(o.passed || o.near_miss)) continue;
+    result.passed += o.passed ? 1u : 0u;
+    result.near_misses += o.near_miss ? 1u : 0u;
+    ++contenders;
+    const auto index = static_cast<std::uint32_t>(i);
+    std::size_t at = n_top;
+    while (at > 0 && contends_before(o, index, outcomes_[top[at - 1]], top[at - 1])) --at;
+    if (at >= top.size()) continue;
+    const std::size_t last = n_top < top.size() ? n_top : top.size() - 1;
+    for (std::size_t k = last; k > at; --k) top[k] = top[k - 1];
+    top[at] = index;
+    if (n_top < top.size()) ++n_top;
+  }
+  for (std::size_t k = 0; k < n_top; ++k) result.contenders.push(top[k]);
+  result.contenders.count_dropped(contenders - static_cast<std::uint32_t>(n_top));
+  if (n_top > 0) {
+    result.best = top[0];
+    result.best_id = candidates_[top[0]].id;
+    result.best_match = outcomes_[top[0]].match;
+  }
+  if (result.passed == 1) {
+    result.verdict = cr::Verdict::recognised;
+  } else if (result.passed >= 2 || result.near_misses > 0) {
+    result.verdict = cr::Verdict::ambiguous;
+  } else {
+    result.verdict = cr::Verdict::new_location;
+  }
 }
 
 std::optional<std::uint32_t> PlaceRecogniser::agreeing_contender(

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <set>
 #include <string>
@@ -18,6 +19,8 @@
 #include "carmen_log.hpp"
 #include "laser_data_sets.hpp"
 #include "laser_eval.hpp"
+#include "marvel/core/arena.hpp"
+#include "marvel/core/pipeline/place_recognition.hpp"
 #include "marvel/core/transform2.hpp"
 
 using namespace marvel;
@@ -231,11 +234,32 @@ TEST_CASE("laser data sets: spacing, window, thinning, determinism", "[eval][las
     CHECK(d.centre_scan <= d.last_scan);
     total += d.points.size();
     for (const auto& q : d.points) {
-      // Square centres on the grid, within the range cut.
-      CHECK(std::fabs(q.x_ft - (std::floor(q.x_ft) + 0.5)) < 1e-9);
+      // Within the range cut.
       CHECK(std::hypot(q.x_ft, q.y_ft) < (p.max_range_m + p.window_m) / 0.3048 + 1.0);
     }
   }
+  // Square centres, or the endpoints' mean inside the same squares: the same squares kept.
+  eval::LaserDataSetParams centre = p;
+  centre.endpoint_mean = false;
+  eval::LaserDataSetParams mean_params = p;
+  mean_params.endpoint_mean = true;
+  const auto at_centre = eval::make_laser_data_sets(*scans, centre);
+  const auto at_mean = eval::make_laser_data_sets(*scans, mean_params);
+  REQUIRE(at_centre.size() == at_mean.size());
+  std::size_t off_centre = 0;
+  for (std::size_t i = 0; i < at_centre.size(); ++i) {
+    REQUIRE(at_centre[i].points.size() == at_mean[i].points.size());
+    for (std::size_t k = 0; k < at_centre[i].points.size(); ++k) {
+      const auto& c = at_centre[i].points[k];
+      const auto& m = at_mean[i].points[k];
+      CHECK(std::fabs(c.x_ft - (std::floor(c.x_ft) + 0.5)) < 1e-9);
+      CHECK(std::fabs(c.y_ft - (std::floor(c.y_ft) + 0.5)) < 1e-9);
+      CHECK(std::floor(m.x_ft) == std::floor(c.x_ft));
+      CHECK(std::floor(m.y_ft) == std::floor(c.y_ft));
+      off_centre += std::hypot(m.x_ft - c.x_ft, m.y_ft - c.y_ft) > 0.05 ? 1 : 0;
+    }
+  }
+  CHECK(off_centre > total / 2);  // the means are not the centres
   const double mean = static_cast<double>(total) / static_cast<double>(sets.size());
   std::printf("[laser] intel: %zu data sets, %.1f points each on average\n", sets.size(), mean);
   CHECK(mean > 40.0);
@@ -309,11 +333,13 @@ TEST_CASE("laser loop over aces: outcomes add up and the pose limits hold", "[.l
     CHECK(s.right_place_recall >= s.revisit_recall);
     if (method == eval::LaserMethod::marvel) {
       // The issue's bars on this log: no false positive and no wrong pose (met, with the
-      // location estimate's seeds and the second data set); recall 76.4 % of the goal's 80 %,
-      // held as a floor against regression; median pose error within 0.3 m and 3 deg (met).
+      // location estimate's seeds and its gate); recall 82.1 % (goal 80 %), held with a margin
+      // as a floor against regression (the figure moves by a few points with small changes:
+      // one decision changes the map for all later ones); median pose error within 0.3 m and
+      // 3 deg (met).
       CHECK(s.false_positives == 0);
       CHECK(s.wrong_poses == 0);
-      CHECK(s.revisit_recall >= 0.70);
+      CHECK(s.revisit_recall >= 0.75);
       CHECK(s.median_position_error_m <= 0.3);
       CHECK(s.median_heading_error_deg <= 3.0);
     }
@@ -362,4 +388,39 @@ TEST_CASE("laser loop over aces: location estimate and second data set", "[.lase
       eval::run_laser_log("aces", sets, eval::LaserMethod::marvel, sc, p.grid_size_ft, loop);
   if (!c) FAIL(c.error());
   CHECK(c->summary.data_sets == s.data_sets);
+}
+
+// The location estimate's gate (PlaceSeed::gate_ft): a data set recognised against its own model
+// passes at the identity; the same pass is refused when the caller's prediction lies 10 ft away
+// with a 3 ft gate (a new place instead), and kept when the prediction agrees.
+TEST_CASE("place recognition: a pass that contradicts the prediction's gate is refused",
+          "[eval][laser]") {
+  auto scans = eval::read_carmen_log(log_path("aces"));
+  if (!scans) FAIL(scans.error().describe());
+  const auto sets = eval::make_laser_data_sets(*scans, eval::LaserDataSetParams{});
+  REQUIRE(sets.size() > 3);
+  const auto& data = sets[2].points;
+  for (const bool contradicts : {false, true}) {
+    auto arena = std::make_unique<core::CoreArena<core::profiles::thesis_288x227>>();
+    core::pipeline::PlaceRecogniser places(*arena, core::pipeline::PlaceParams{});
+    auto first = places.process(data, 1);
+    REQUIRE(first.has_value());
+    REQUIRE(first->verdict == core::pipeline::PlaceVerdict::new_place);
+    const core::pipeline::PlaceSeed seed{.place = first->place,
+                                         .model_to_data = {contradicts ? 10.0 : 0.0, 0.0, 0.0},
+                                         .align = false,
+                                         .gate_ft = 3.0,
+                                         .gate_rad = 0.2};
+    auto second = places.process(data, 2, std::span(&seed, 1));
+    REQUIRE(second.has_value());
+    INFO("prediction " << (contradicts ? "10 ft off" : "at the identity"));
+    if (contradicts) {
+      CHECK(second->refused == 1);
+      CHECK(second->verdict == core::pipeline::PlaceVerdict::new_place);
+    } else {
+      CHECK(second->refused == 0);
+      CHECK(second->verdict == core::pipeline::PlaceVerdict::recognised);
+      CHECK(second->place == first->place);
+    }
+  }
 }

@@ -66,7 +66,12 @@ std::vector<LaserDataSet> make_laser_data_sets(const std::vector<LaserScan>& sca
     while (hi + 1 < scans.size() && s[hi + 1] - s[c] <= p.window_m) ++hi;
     d.first_scan = lo;
     d.last_scan = hi;
-    std::map<std::pair<long, long>, std::uint32_t> hits;
+    struct Hits {
+      std::uint32_t n = 0;
+      double sum_x = 0.0;
+      double sum_y = 0.0;
+    };
+    std::map<std::pair<long, long>, Hits> hits;
     for (std::size_t k = lo; k <= hi; ++k) {
       const LaserScan& sc = scans[k];
       for (std::size_t b = 0; b < sc.ranges_m.size(); b += stride) {
@@ -76,24 +81,31 @@ std::vector<LaserDataSet> make_laser_data_sets(const std::vector<LaserScan>& sca
             sc.theta_rad + sc.first_angle_rad + sc.angle_step_rad * static_cast<double>(b);
         const core::features::DataPoint q =
             world_to_marvel(d.pose, sc.x_m + r * std::cos(a), sc.y_m + r * std::sin(a));
-        ++hits[{static_cast<long>(std::floor(q.x_ft / g)),
-                static_cast<long>(std::floor(q.y_ft / g))}];
+        Hits& h = hits[{static_cast<long>(std::floor(q.x_ft / g)),
+                        static_cast<long>(std::floor(q.y_ft / g))}];
+        ++h.n;
+        h.sum_x += q.x_ft;
+        h.sum_y += q.y_ft;
       }
     }
-    std::vector<std::pair<std::pair<long, long>, std::uint32_t>> cells;
-    for (const auto& [cell, n] : hits) {
-      if (n >= p.min_hits) cells.emplace_back(cell, n);
+    std::vector<std::pair<std::pair<long, long>, Hits>> cells;
+    for (const auto& [cell, h] : hits) {
+      if (h.n >= p.min_hits) cells.emplace_back(cell, h);
     }
     d.occupied = static_cast<std::uint32_t>(cells.size());
     std::stable_sort(cells.begin(), cells.end(),
-                     [](const auto& a, const auto& b) { return a.second > b.second; });
+                     [](const auto& a, const auto& b) { return a.second.n > b.second.n; });
     if (cells.size() > p.max_points) cells.resize(p.max_points);
-    std::sort(cells.begin(), cells.end());  // (x, y) square order: deterministic output
-    for (const auto& [cell, n] : cells) {
-      d.endpoints += n;
-      d.points.push_back({.x_ft = (static_cast<double>(cell.first) + 0.5) * g,
-                          .y_ft = (static_cast<double>(cell.second) + 0.5) * g,
-                          .weight = 1.0});
+    // (x, y) square order: deterministic output.
+    std::sort(cells.begin(), cells.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& [cell, h] : cells) {
+      d.endpoints += h.n;
+      const double n = static_cast<double>(h.n);
+      d.points.push_back(
+          {.x_ft = p.endpoint_mean ? h.sum_x / n : (static_cast<double>(cell.first) + 0.5) * g,
+           .y_ft = p.endpoint_mean ? h.sum_y / n : (static_cast<double>(cell.second) + 0.5) * g,
+           .weight = 1.0});
     }
     out.push_back(std::move(d));
   }

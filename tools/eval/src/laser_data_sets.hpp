@@ -37,6 +37,14 @@ struct LaserDataSetParams {
   /// Thinning: at most this many squares are kept, those with the most endpoints (ties by
   /// square index), so a data set is the size of a stereo one.
   std::size_t max_points = 300;
+  /// Where a kept square's data point lies: its centre (the thesis' representation), or the
+  /// mean of the endpoints that fell into it (the stereo data sets' feature_mean: the square is
+  /// still marked once, with weight 1; only the point keeps where the laser measured). On: more
+  /// recall on three of the four logs (the two grids' quantisation no longer pushes a wall's
+  /// points of data and model up to sqrt(2) squares apart, beyond the test's 1-square radius);
+  /// the look-alike false positives it brought on aces are refused by the location estimate's
+  /// gate (LaserLoopParams::gate_sigmas; docs/recognition.md).
+  bool endpoint_mean = true;
 };
 
 /// One data set made from a log.
@@ -49,8 +57,9 @@ struct LaserDataSet {
   double timestamp_s = 0.0;
   std::uint32_t endpoints = 0;  ///< Endpoints that fell in the kept squares.
   std::uint32_t occupied = 0;   ///< Squares with >= min_hits endpoints before thinning.
-  /// Grid square centres in the data set's MARVEL frame (feet; x to the right, y forward: the
-  /// log's y axis is MARVEL's -x), weight 1 (4.4).
+  /// One point per kept grid square in the data set's MARVEL frame (feet; x to the right, y
+  /// forward: the log's y axis is MARVEL's -x), weight 1 (4.4): the square's centre, or the
+  /// mean of its endpoints (LaserDataSetParams::endpoint_mean).
   std::vector<core::features::DataPoint> points;
 };
 

@@ -49,11 +49,16 @@ struct LaserLoopParams {
   double odometry_noise_deg_per_m = 1.0;  ///< Heading noise (sigma, deg), per metre travelled.
   std::uint32_t noise_seed = 1;
   /// 10.2: an ambiguous data set is combined (recognition::combine_data_sets, the odometry
-  /// between them) with the next data set, which is then recognised as one. With the location
-  /// estimate's seeds this removes the last false positives; without them (line-pair
-  /// alignments only) it loses recall and adds false positives on freiburg-079
+  /// between them) with the next data set, which is then recognised as one. With square-centre
+  /// points and the seeds it removed the last false positives; with the points at their
+  /// endpoints' mean and the gate (the defaults) it gains nothing (recall 1-4 points lower on
+  /// intel, csail and freiburg-079, 2 higher on aces; the same false positives), so it is off
   /// (docs/recognition.md, "Location estimate").
-  bool combine_ambiguous = true;
+  bool combine_ambiguous = false;
+  /// The combination keeps the points' positions (one per square of the first frame, the first
+  /// set's where both have one) instead of recognition::combine_data_sets' square centres: for
+  /// data points at their endpoints' mean (LaserDataSetParams::endpoint_mean).
+  bool combine_keeps_positions = false;
   /// Whether an ambiguous decision leaves the recogniser lost (every model tried next).
   bool lost_after_ambiguous = true;
   /// When lost, the current place is the model whose frame (placed where the estimate was when
@@ -61,6 +66,17 @@ struct LaserLoopParams {
   /// locate_radius_m: its map neighbours are tried first (Ch. 6).
   bool locate_when_lost = true;
   double locate_radius_m = 8.0;
+  /// The location estimate as a gate (PlaceSeed::gate_ft): a pass in a model whose pose lies
+  /// farther from the estimate's prediction in that model than gate_sigmas standard deviations
+  /// of the odometry noise accumulated since the robot was last placed in that model (the
+  /// model created or recognised), plus a floor for recognition's own error, is refused. Every
+  /// model gets the prediction (those within locate_radius_m also as an initial alignment).
+  /// The standard deviations follow the noise model above: translation noise added in
+  /// quadrature, heading noise as a random walk, and the heading error's effect on each step's
+  /// displacement added linearly (first order, conservative). 0 sigmas: no gate.
+  double gate_sigmas = 3.0;
+  double gate_floor_m = 1.0;
+  double gate_floor_deg = 10.0;
 };
 
 /// Which recognition method ran.
@@ -87,12 +103,28 @@ struct LaserDecision {
   double best_overlap = 0.0;  ///< Largest overlap with a model existing before the decision.
   bool true_revisit = false;
   bool loose_revisit = false;
-  double chosen_overlap = 0.0;    ///< Overlap with the recognised model.
-  double position_error_m = 0.0;  ///< Recognised only (correct or not).
+  /// The stricter count: the recognition test passes at the true transform with the test's own
+  /// radius (1 square) instead of the scoring's match_squares.
+  bool revisit_at_test_radius = false;
+  /// Overlap with the recognised model (ambiguous: with the best contender).
+  double chosen_overlap = 0.0;
+  /// Recognised (correct or not), and ambiguous (the best contender's pose; not scored).
+  double position_error_m = 0.0;
   double heading_error_deg = 0.0;
+  /// Recognised: how far the recognised pose lies from the location estimate's prediction of
+  /// the robot's pose in that model (distance, heading difference).
+  double prior_distance_m = 0.0;
+  double prior_heading_deg = 0.0;
+  /// Recognised, with the gate on: the gate's limits for that model.
+  double gate_m = 0.0;
+  double gate_deg = 0.0;
   double data_fraction = 0.0;
   double model_fraction = 0.0;
   std::uint32_t candidates = 0;
+  std::uint32_t passed = 0;       ///< Candidates that passed the recognition test.
+  std::uint32_t refused = 0;      ///< Passes refused by the location estimate's gate.
+  std::uint32_t near_misses = 0;  ///< Candidates that nearly passed (6.1, 10.2).
+  bool combined = false;          ///< Recognised as one with a second data set (10.2).
 };
 
 struct LaserRunSummary {
@@ -112,6 +144,10 @@ struct LaserRunSummary {
   double right_place_recall = 0.0;
   std::size_t loose_revisits = 0;
   double loose_recall = 0.0;
+  /// True revisits by the stricter count (LaserDecision::revisit_at_test_radius) and the share
+  /// of them correctly recognised.
+  std::size_t strict_revisits = 0;
+  double strict_recall = 0.0;
   double median_position_error_m = 0.0;
   double median_heading_error_deg = 0.0;
   double max_position_error_m = 0.0;

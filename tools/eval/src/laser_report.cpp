@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "marvel/core/recognition/params.hpp"
+
 namespace marvel::eval {
 
 bool laser_bar_no_false_positive(const LaserRunSummary& s) noexcept {
@@ -48,6 +50,7 @@ std::vector<std::string> detail_row_of(const std::string& name, const LaserRunSu
           std::to_string(s.correct_recognitions + s.wrong_poses),
           fixed(100.0 * s.right_place_recall, 1) + " %",
           std::to_string(s.loose_revisits) + " / " + fixed(100.0 * s.loose_recall, 1) + " %",
+          std::to_string(s.strict_revisits) + " / " + fixed(100.0 * s.strict_recall, 1) + " %",
           std::to_string(s.models),
           fixed(s.seconds, 1) + " s"};
 }
@@ -115,8 +118,13 @@ void add_laser_sections(HtmlReport& report, const std::vector<LaserLogResult>& l
       "on the " +
       fixed(p.grid_size_ft, 1) + " ft grid; a square needs " + std::to_string(p.min_hits) +
       " endpoints, and the " + std::to_string(p.max_points) +
-      " squares with most endpoints are kept (thinning to the size of a stereo data set). The "
-      "online loop then takes the data sets in time order: recognise against the current place and "
+      " squares with most endpoints are kept (thinning to the size of a stereo data set), each "
+      "as one point of weight 1 " +
+      std::string(p.endpoint_mean ? "at the mean of its endpoints (as the stereo data sets place "
+                                    "a square's point at its edges' mean floor position)"
+                                  : "at the square's centre") +
+      ". The online loop then takes the data sets in time order: recognise against the current "
+      "place and "
       "its neighbours in the topological map (every model when none passes), update the model on "
       "success, else create a new model. A location estimate follows the odometry between data "
       "sets (the corrected motion with noise of " +
@@ -125,7 +133,21 @@ void add_laser_sections(HtmlReport& report, const std::vector<LaserLogResult>& l
       " deg per metre: the logs carry no raw odometry) and is re-anchored at every recognition; "
       "after an ambiguous decision the model nearest the estimate (within " +
       fixed(LaserLoopParams{}.locate_radius_m, 0) +
-      " m) is taken as the current place, so its neighbours are tried first.");
+      " m) is taken as the current place, so its neighbours are tried first. The estimate's "
+      "prediction of the robot's pose in each model within that distance is also refined as an "
+      "initial alignment (10.1), and decides an ambiguous search when exactly one passing model "
+      "agrees with it. " +
+      std::string(LaserLoopParams{}.gate_sigmas > 0.0
+                      ? "A pass whose pose contradicts the prediction (farther than " +
+                            fixed(LaserLoopParams{}.gate_sigmas, 0) +
+                            " standard deviations of the odometry noise along the chain of "
+                            "frames from that model to the estimate, plus " +
+                            fixed(LaserLoopParams{}.gate_floor_m, 1) + " m and " +
+                            fixed(LaserLoopParams{}.gate_floor_deg, 0) +
+                            " deg) is refused: a look-alike place. "
+                      : std::string()) +
+      "An ambiguous data set is combined with the next one by the odometry (10.2) and the two "
+      "are recognised as one; the ambiguous data set itself stays counted as ambiguous.");
   report.paragraph(
       "Scoring uses the logs' corrected poses as truth. The overlap of a data set with a model is "
       "the "
@@ -135,7 +157,9 @@ void add_laser_sections(HtmlReport& report, const std::vector<LaserLogResult>& l
       "model-side "
       "overlap is the fraction of the model's weight near a data point). A data set is a true "
       "revisit when, for a model existing before it, the recognition test of 6.1 passes at the "
-      "true transform (data overlap at least the data threshold, model overlap at least the model "
+      "true transform with the data set's own points (also when it was recognised combined with "
+      "an earlier ambiguous one) (data overlap at least the data threshold, model overlap at least "
+      "the model "
       "threshold): recognition was possible, as the thesis counts trials with correct recognition "
       "possible. The looser count of data sets overlapping a model by at least " +
       fixed(100 * sc.loose_revisit_overlap, 0) +
@@ -171,9 +195,13 @@ void add_laser_sections(HtmlReport& report, const std::vector<LaserLogResult>& l
   report.paragraph(
       "Details: points per data set; recognitions of the right place and the recall when "
       "wrong-pose recognitions are counted as correct (the scoring without the pose limits); the "
-      "loose revisits and their recall; models at the end; the loop's wall time.");
+      "loose revisits and their recall; the stricter count of true revisits, the recognition "
+      "test passing at the true transform within the test's own radius (" +
+      fixed(core::recognition::RecognitionParams{}.recognition_radius_squares, 0) +
+      " square) instead of the scoring's " + fixed(sc.match_squares, 1) +
+      ", and its recall; models at the end; the loop's wall time.");
   report.table({"log / method", "points", "right place", "recall, any pose",
-                "loose revisits / recall", "models", "time"},
+                "loose revisits / recall", "test-radius revisits / recall", "models", "time"},
                details, "laser-details");
   std::vector<std::pair<std::string, std::string>> figs;
   for (const auto& l : logs) {

@@ -42,12 +42,22 @@ struct PlaceParams {
   double prior_gate_rad = 0.1745;  ///< 10 deg.
 };
 
-/// A caller's initial alignment for one model (e.g. the odometry's prediction of the robot's pose
-/// in that model, 10.1): refined after that model's line-based alignments, in place of the
-/// identity seed.
+/// A caller's prediction for one model (e.g. the location estimate's prediction of the robot's
+/// pose in that model, 10.1): refined as an initial alignment after that model's line-based
+/// alignments, in place of the identity seed (unless `align` is false), and used to decide an
+/// ambiguous search (PlaceParams::prior_gate_ft).
 struct PlaceSeed {
   model::ModelId place = model::kNoModel;
   recognition::Transform2 model_to_data{};
+  /// Refine from it (10.1). False: the prediction only decides and gates (a model whose frame
+  /// lies far from the estimate, where refining from the prediction would only cost time).
+  bool align = true;
+  /// When positive: a pass in this model whose robot pose lies farther than gate_ft, or turned
+  /// by more than gate_rad, from the prediction is refused (the match contradicts the location
+  /// estimate: a look-alike place, e.g. a corridor matched 90 or 180 deg around). The refused
+  /// candidate counts as failed (neither a pass nor a near miss). 0: no gate.
+  double gate_ft = 0.0;
+  double gate_rad = 0.0;
 };
 
 /// What was decided for one data set.
@@ -68,6 +78,7 @@ struct PlaceDecision {
   double data_fraction = 0.0;      ///< Of the chosen (or best) candidate.
   double model_fraction = 0.0;
   std::uint32_t candidates = 0;  ///< Models tested, over both rounds.
+  std::uint32_t refused = 0;     ///< Passes refused by their seed's gate (PlaceSeed::gate_ft).
   std::uint32_t passed = 0;
   std::uint32_t near_misses = 0;
   bool widened = false;  ///< The second round (every model) ran.
@@ -133,6 +144,10 @@ class PlaceRecogniser {
   std::expected<bool, PlaceError> search(bool neighbourhood, std::span<const PlaceSeed> seeds,
                                          PlaceDecision& d,
                                          recognition::DatabaseResult& result) noexcept;
+  /// Refuses the passes that contradict their seed's gate and recomputes the verdict, the
+  /// contenders and the best one from the outcomes (the first n candidates).
+  void gate_passes(std::size_t n, std::span<const PlaceSeed> seeds, PlaceDecision& d,
+                   recognition::DatabaseResult& result) noexcept;
   /// 10.1: the one passing contender whose pose agrees with its seed, if exactly one does.
   [[nodiscard]] std::optional<std::uint32_t> agreeing_contender(
       const recognition::DatabaseResult& result, std::span<const PlaceSeed> seeds) const noexcept;
