@@ -100,58 +100,51 @@ void smooth_rows(ConstImageU8 image, const GaussKernel& k, float shift,
   }
 }
 
+/// symmetric_fir_two_rows' vectors from x on, kBlock at a time; returns the first pixel not
+/// done.
+template <int kBlock>
+int symmetric_fir_two_rows_blocks(float* __restrict out0, float* __restrict out1,
+                                  const float* const* lo, const float* const* hi,
+                                  const GaussKernel& k, int x, int n) noexcept {
+  constexpr int kStep = kBlock * kFilterLanes;
+  for (; x + kStep <= n; x += kStep) {
+    std::array<FilterV, kBlock> pl, ph, a, b;  // previous lo / hi rows, the two sums
+    for (int j = 0; j < kBlock; ++j) {
+      pl[j] = load_fv<FilterV>(lo[0] + x + j * kFilterLanes);
+      ph[j] = load_fv<FilterV>(hi[0] + x + j * kFilterLanes);
+      a[j] = k.taps[0] * pl[j];
+      b[j] = k.taps[0] * ph[j];
+    }
+    for (int t = 1; t <= k.radius; ++t) {
+      const float gt = k.taps[static_cast<std::size_t>(t)];
+      for (int j = 0; j < kBlock; ++j) {
+        const FilterV l = load_fv<FilterV>(lo[t] + x + j * kFilterLanes);
+        const FilterV hv = load_fv<FilterV>(hi[t] + x + j * kFilterLanes);
+        a[j] = a[j] + gt * (l + ph[j]);
+        b[j] = b[j] + gt * (pl[j] + hv);
+        pl[j] = l;
+        ph[j] = hv;
+      }
+    }
+    std::memcpy(out0 + x, a.data(), sizeof a);
+    std::memcpy(out1 + x, b.data(), sizeof b);
+  }
+  return x;
+}
+
 /// Two output rows of the column pass at once, sharing their loads: with lo[t] the input row
 /// y - t and hi[t] the row y + 1 + t (t = 0..radius, clamped to the image), row y is
 /// taps[0] * lo[0] + sum_t taps[t] * (lo[t] + hi[t - 1]) and row y + 1 is
 /// taps[0] * hi[0] + sum_t taps[t] * (lo[t - 1] + hi[t]): each input row is loaded once per
-/// tap for both sums, each sum formed in symmetric_fir's order (the same bytes).
+/// tap for both sums, each sum formed in symmetric_fir's order (the same bytes). Blocks of two
+/// vectors, then one, then single pixels.
 void symmetric_fir_two_rows(float* __restrict out0, float* __restrict out1, const float* const* lo,
                             const float* const* hi, const GaussKernel& k, int n) noexcept {
-  const float g0 = k.taps[0];
-  constexpr int kBlock = 2 * kFilterLanes;
-  int x = 0;
-  for (; x + kBlock <= n; x += kBlock) {
-    FilterV pl0 = load_fv<FilterV>(lo[0] + x), pl1 = load_fv<FilterV>(lo[0] + x + kFilterLanes);
-    FilterV ph0 = load_fv<FilterV>(hi[0] + x), ph1 = load_fv<FilterV>(hi[0] + x + kFilterLanes);
-    FilterV a0 = g0 * pl0, a1 = g0 * pl1;
-    FilterV b0 = g0 * ph0, b1 = g0 * ph1;
-    for (int t = 1; t <= k.radius; ++t) {
-      const float gt = k.taps[static_cast<std::size_t>(t)];
-      const FilterV l0 = load_fv<FilterV>(lo[t] + x),
-                    l1 = load_fv<FilterV>(lo[t] + x + kFilterLanes);
-      const FilterV h0 = load_fv<FilterV>(hi[t] + x),
-                    h1 = load_fv<FilterV>(hi[t] + x + kFilterLanes);
-      a0 = a0 + gt * (l0 + ph0);
-      a1 = a1 + gt * (l1 + ph1);
-      b0 = b0 + gt * (pl0 + h0);
-      b1 = b1 + gt * (pl1 + h1);
-      pl0 = l0;
-      pl1 = l1;
-      ph0 = h0;
-      ph1 = h1;
-    }
-    std::memcpy(out0 + x, &a0, sizeof a0);
-    std::memcpy(out0 + x + kFilterLanes, &a1, sizeof a1);
-    std::memcpy(out1 + x, &b0, sizeof b0);
-    std::memcpy(out1 + x + kFilterLanes, &b1, sizeof b1);
-  }
-  for (; x + kFilterLanes <= n; x += kFilterLanes) {
-    FilterV pl = load_fv<FilterV>(lo[0] + x), ph = load_fv<FilterV>(hi[0] + x);
-    FilterV a = g0 * pl, b = g0 * ph;
-    for (int t = 1; t <= k.radius; ++t) {
-      const float gt = k.taps[static_cast<std::size_t>(t)];
-      const FilterV l = load_fv<FilterV>(lo[t] + x), hv = load_fv<FilterV>(hi[t] + x);
-      a = a + gt * (l + ph);
-      b = b + gt * (pl + hv);
-      pl = l;
-      ph = hv;
-    }
-    std::memcpy(out0 + x, &a, sizeof a);
-    std::memcpy(out1 + x, &b, sizeof b);
-  }
+  int x = symmetric_fir_two_rows_blocks<2>(out0, out1, lo, hi, k, 0, n);
+  x = symmetric_fir_two_rows_blocks<1>(out0, out1, lo, hi, k, x, n);
   for (; x < n; ++x) {
     float pl = lo[0][x], ph = hi[0][x];
-    float a = g0 * pl, b = g0 * ph;
+    float a = k.taps[0] * pl, b = k.taps[0] * ph;
     for (int t = 1; t <= k.radius; ++t) {
       const float gt = k.taps[static_cast<std::size_t>(t)];
       const float l = lo[t][x], hv = hi[t][x];
