@@ -892,3 +892,41 @@ TEST_CASE("loop closure: unusable input is an error") {
   CHECK(steps[0].rotation_deg == 179.0);
   CHECK(steps[1].rotation_deg == Approx(181.0).margin(1e-9));
 }
+
+TEST_CASE("the closing step is searched in a window widened by the unmeasured steps before it") {
+  const StereoRig rig = thesis_rig();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> az(-180.0, 180.0);
+  std::vector<Feature> room;
+  for (int i = 0; i < 240; ++i) {
+    room.push_back({az(rng), (rng() & 1u) != 0 ? EdgeSign::positive : EdgeSign::negative});
+  }
+  // The last view of the turn stands 28 deg short of the first one.
+  const std::vector<ImageEdge> last = image_of(rig, room, -28.0);
+  const std::vector<ImageEdge> first = image_of(rig, room, 0.0);
+  // 11 measured steps of 20 deg and 6 unmeasured ones whose odometry says 17.5 deg each (the
+  // truth: 16.33): the turn so far is 325 deg by the steps, 332 deg true, so the closing
+  // step's prediction (35 deg) is 7 deg off, beyond odometry_tolerance_deg.
+  std::vector<ViewRotation> steps;
+  for (int k = 0; k < 17; ++k) {
+    steps.push_back(k % 3 == 1 ? turn_step(17.5, false) : turn_step(20.0, true));
+  }
+  REQUIRE(steps.size() == 17);
+  static MatchScratch scratch;
+  const ViewRotation r =
+      measure_closing_rotation(steps, last, first, nullptr, nullptr, rig, {}, {}, scratch.view());
+  REQUIRE(r.measured);
+  CHECK(r.source == RotationSource::edges);
+  CHECK(r.rotation_deg == Approx(28.0).margin(0.01));
+  // With every step measured the window stays odometry_tolerance_deg: 28 deg is outside it.
+  for (ViewRotation& s : steps) s.measured = true;
+  const ViewRotation narrow =
+      measure_closing_rotation(steps, last, first, nullptr, nullptr, rig, {}, {}, scratch.view());
+  CHECK_FALSE((narrow.measured && std::abs(narrow.rotation_deg - 28.0) < 0.5));
+  // Unusable steps: the prediction is not finite, nothing is measured.
+  steps[3].rotation_deg = std::numeric_limits<double>::infinity();
+  const ViewRotation bad =
+      measure_closing_rotation(steps, last, first, nullptr, nullptr, rig, {}, {}, scratch.view());
+  CHECK_FALSE(bad.measured);
+  CHECK(bad.why == Error::invalid_argument);
+}
