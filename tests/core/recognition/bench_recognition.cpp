@@ -201,31 +201,60 @@ int main(int argc, char** argv) {
     model_sizes.add(c.model.size(), cases.size());
     data_sizes.add(c.data.size(), cases.size());
   }
+  // The reference in the same process: the same recognition without the data's radius tables
+  // and the carried matches (each query scans the grid cells around it, each pass searches
+  // afresh). Its results must be the same bit for bit.
+  auto reference_workspace = std::make_unique<Workspace>();
+  RecognitionScratch reference_scratch = reference_workspace->scratch();
+  reference_scratch.radius_tables = {};
+  reference_scratch.refine_hits = {};
+  Recogniser reference(reference_scratch);
   int recognised = 0;
+  int differ = 0;
   double total_ms = 0.0;
   double worst_ms = 0.0;
+  double reference_total_ms = 0.0;
+  double reference_worst_ms = 0.0;
   std::size_t worst_case = 0;
+  const auto same = [](const ModelMatch& a, const ModelMatch& b) {
+    return a.outcome == b.outcome && a.model_to_data.x_ft == b.model_to_data.x_ft &&
+           a.model_to_data.y_ft == b.model_to_data.y_ft &&
+           a.model_to_data.theta_rad == b.model_to_data.theta_rad &&
+           a.matched_model_weight == b.matched_model_weight && a.matched_data == b.matched_data &&
+           a.variance_ft2 == b.variance_ft2 && a.best_alignment == b.best_alignment &&
+           a.stats.updates == b.stats.updates;
+  };
   const double wall0 = wall_ms();
   marvel::test::arm(marvel::test::Mode::abort_on_violation);
   for (const Case& c : cases) {
     double best = 1e18;
+    double reference_best = 1e18;
     for (int r = 0; r < single_reps; ++r) {
       const double t0 = now_ms();
       const bool ok = recogniser.set_data(c.data, params).has_value();
       const auto match = recogniser.match(c.model);
-      best = std::min(best, now_ms() - t0);
-      failed = failed || !ok || !match;
+      const double t1 = now_ms();
+      const bool reference_ok = reference.set_data(c.data, params).has_value();
+      const auto reference_match = reference.match(c.model);
+      reference_best = std::min(reference_best, now_ms() - t1);
+      best = std::min(best, t1 - t0);
+      failed = failed || !ok || !match || !reference_ok || !reference_match;
       if (r == 0 && match && match->recognised()) ++recognised;
+      if (r == 0 && match && reference_match && !same(*match, *reference_match)) ++differ;
     }
     total_ms += best;
+    reference_total_ms += reference_best;
+    reference_worst_ms = std::max(reference_worst_ms, reference_best);
     if (best > worst_ms) {
       worst_ms = best;
       worst_case = static_cast<std::size_t>(&c - cases.data());
     }
   }
   (void)marvel::test::disarm();
-  const double single_wall = (wall_ms() - wall0) / static_cast<double>(cases.size() * single_reps);
+  const double single_wall =
+      (wall_ms() - wall0) / static_cast<double>(2 * cases.size() * single_reps);
   const double mean_ms = total_ms / static_cast<double>(cases.size());
+  const double reference_mean_ms = reference_total_ms / static_cast<double>(cases.size());
   std::printf(
       "recognition against one model (1 ft grid, thesis parameters; %zu rooms: models "
       "%zu-%zu points (mean %.0f), data %zu-%zu points (mean %.0f)):\n",
@@ -237,6 +266,12 @@ int main(int argc, char** argv) {
       "%d of %zu\n",
       single_reps, mean_ms, worst_ms, kOneModelGoalMs, mean_ms / kOneModelGoalMs,
       worst_ms / kOneModelGoalMs, worst_case, single_wall, recognised, cases.size());
+  std::printf(
+      "  reference without radius tables and carried matches: mean %.3f ms, worst %.3f ms; "
+      "ratio of the above to it %.2f (mean), %.2f (worst); results differ in %d of %zu\n",
+      reference_mean_ms, reference_worst_ms, mean_ms / reference_mean_ms,
+      worst_ms / reference_worst_ms, differ, cases.size());
+  failed = failed || differ != 0;
 
   // ---- a 1000-model database searched exhaustively ----
   std::vector<Case> rooms;
@@ -303,6 +338,6 @@ int main(int argc, char** argv) {
   }
   std::printf("  (computing and keeping the %zu models' lines: CPU %.1f ms once)\n",
               candidates.size(), features_ms);
-  if (failed) std::printf("FAILED: a recognition call returned an error\n");
+  if (failed) std::printf("FAILED: a recognition call returned an error or results differ\n");
   return failed ? 1 : 0;
 }
