@@ -345,8 +345,9 @@ BuiltPlane build_plane(const ChannelContext& cx, std::span<const EdgePoint> pts,
       while (any != 0) {
         const int bit = 63 - std::countl_zero(any);
         any &= ~(std::uint64_t{1} << bit);
-        const auto flags = static_cast<std::uint8_t>(((on >> bit) & 1u ? kPlaneOnEpipolar : 0) |
-                                                     ((near >> bit) & 1u ? kPlaneNearEpipolar : 0));
+        static_assert(kPlaneOnEpipolar == 2 && kPlaneNearEpipolar == 1);
+        const auto flags =
+            static_cast<std::uint8_t>((((on >> bit) & 1u) << 1) | ((near >> bit) & 1u));
         listed[count++] =
             PlaneEntry{0.0f, static_cast<std::uint16_t>(base - (w * 64 + bit)), flags};
       }
@@ -366,7 +367,7 @@ BuiltPlane build_plane(const ChannelContext& cx, std::span<const EdgePoint> pts,
       const int x = base - e.column;
       int yr = r;
       if ((e.flags & kPlaneOnEpipolar) == 0) {
-        const std::size_t w = static_cast<std::size_t>(x / 64);
+        const auto w = static_cast<std::size_t>(x / 64);
         const int bit = x % 64;
         for (int a = 1; a <= 2 * cx.eps; ++a) {
           yr = r + cx.order[static_cast<std::size_t>(a)];
