@@ -333,3 +333,38 @@ TEST_CASE("checking only the sizes gives the full check's results on a valid pla
   REQUIRE(process_disparity_plane(short_cells, {}, *p.scratch, rows, PlaneCheck::sizes).error() ==
           Error::invalid_argument);
 }
+
+TEST_CASE("a plane thinned by its caller gives the results of thinning it in the stage") {
+  TestPlane p(60, 40);
+  p.line(0, 29, 7, 9);
+  p.line(0, 29, 8, 10);  // adjacent to the first line: runs of two cells that thinning narrows
+  p.line(10, 50, 20, 24);
+  p.line(35, 59, 12, 30);
+  for (std::uint32_t i = 40; i < 50; ++i) p.set(i, 25);  // runs of two with the second line
+  p.horizontal[31] = 1;
+  p.horizontal[32] = 1;
+  for (std::uint32_t k = 0; k < 40; ++k) p.cells[31 * 40 + k] = p.cells[32 * 40 + k] = 0;
+  const PlaneStats full = p.run();
+  const std::vector<PlaneRow> expected = p.out;
+  REQUIRE(full.cells < full.candidates);  // thinning removed cells
+  // The stage thinned p.entries in place: hand the thinned rows over as such.
+  std::vector<PlaneEntry> thinned(p.entries.begin(), p.entries.begin() + p.offsets[p.rows]);
+  for (PlaneEntry& e : thinned) e.flags &= kPlaneOnEpipolar | kPlaneNearEpipolar;  // as built
+  const DisparityPlane plane{thinned,      p.offsets, p.rows,         p.cols,
+                             p.horizontal, true,      full.candidates};
+  auto st = process_disparity_plane(plane, {}, *p.scratch, p.out);
+  REQUIRE(st.has_value());
+  CHECK(st->candidates == full.candidates);
+  CHECK(st->cells == full.cells);
+  CHECK(st->tracks == full.tracks);
+  CHECK(st->extensions == full.extensions);
+  CHECK(st->removed_gradient == full.removed_gradient);
+  CHECK(st->removed_subsumed == full.removed_subsumed);
+  CHECK(st->left_ambiguous == full.left_ambiguous);
+  for (std::uint32_t i = 0; i < p.rows; ++i) {
+    REQUIRE(expected[i].state == p.out[i].state);
+    REQUIRE(expected[i].marks == p.out[i].marks);
+    REQUIRE(expected[i].disparity == p.out[i].disparity);
+    REQUIRE(expected[i].value == p.out[i].value);
+  }
+}
