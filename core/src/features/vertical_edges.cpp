@@ -55,6 +55,13 @@ Chain chain_of(const VerticalEdgeScratch& s) noexcept {
 
 double sign_code(EdgeSign s) noexcept { return static_cast<double>(static_cast<std::uint8_t>(s)); }
 
+// The sign with more votes (ties and none: `fallback`).
+EdgeSign majority(std::uint32_t pos, std::uint32_t neg, EdgeSign fallback) noexcept {
+  if (pos > neg) return EdgeSign::positive;
+  if (neg > pos) return EdgeSign::negative;
+  return fallback;
+}
+
 // The majority sign of a piece's non-horizontal points (ties and none: `fallback`).
 EdgeSign majority_sign(std::span<const double> codes, EdgeSign fallback) noexcept {
   std::uint32_t pos = 0;
@@ -63,9 +70,7 @@ EdgeSign majority_sign(std::span<const double> codes, EdgeSign fallback) noexcep
     if (c == sign_code(EdgeSign::positive)) ++pos;
     if (c == sign_code(EdgeSign::negative)) ++neg;
   }
-  if (pos > neg) return EdgeSign::positive;
-  if (neg > pos) return EdgeSign::negative;
-  return fallback;
+  return majority(pos, neg, fallback);
 }
 
 // Median of `work` (reordered). Caller: work not empty.
@@ -94,6 +99,56 @@ RobotPoint disparity_space_to_robot(const StereoRig& rig, const Eigen::Vector3d&
       rig.pixel_width_mm * q.x() * d_mm / rig.focal_length_mm, d_mm,
       rig.pixel_height_mm * q.y() * d_mm / rig.focal_length_mm + rig.camera_height_mm};
 }
+
+// Whether a matched edgel has a usable position and disparity (the others are skipped).
+bool usable(const MatchedEdgel& e, const VerticalEdgeParams& params) noexcept {
+  return std::isfinite(e.x_left_px) && std::isfinite(e.disparity_px) &&
+         static_cast<double>(e.disparity_px) > params.min_disparity_px;
+}
+
+// The sign of each straight piece of one contour run: the majority of its non-horizontal
+// edgels. A zero-crossing contour can turn a corner and continue along an edge of the other
+// contrast (a window bar's two sides joined along a cross bar, a shelf's front and side), so
+// the contour's first sign is not the sign of all its pieces. Pieces are the run's usable
+// edgels [first, last] (split_and_merge's indices); a cursor walks the run once when the
+// pieces come in order.
+class PieceSigns {
+ public:
+  PieceSigns(std::span<const MatchedEdgel> run, const VerticalEdgeParams& params) noexcept
+      : run_(run), params_(params) {}
+
+  EdgeSign of(const Segment& s, EdgeSign fallback) noexcept {
+    if (s.first < point_) {
+      edgel_ = 0;
+      point_ = 0;
+    }
+    while (point_ < s.first && next() != nullptr) {
+    }
+    std::uint32_t pos = 0;
+    std::uint32_t neg = 0;
+    while (point_ <= s.last) {
+      const MatchedEdgel* e = next();
+      if (e == nullptr) break;
+      if (e->sign == EdgeSign::positive) ++pos;
+      if (e->sign == EdgeSign::negative) ++neg;
+    }
+    return majority(pos, neg, fallback);
+  }
+
+ private:
+  // The next usable edgel (point point_, then counted), or nullptr at the end of the run.
+  const MatchedEdgel* next() noexcept {
+    while (edgel_ < run_.size() && !usable(run_[edgel_], params_)) ++edgel_;
+    if (edgel_ == run_.size()) return nullptr;
+    ++point_;
+    return &run_[edgel_++];
+  }
+
+  std::span<const MatchedEdgel> run_;
+  const VerticalEdgeParams& params_;
+  std::size_t edgel_ = 0;    // next edgel to look at
+  std::uint32_t point_ = 0;  // usable edgels passed
+};
 
 enum class Verdict : std::uint8_t { kept, tilt, short_edge, below_floor, ceiling, geometry };
 
@@ -277,10 +332,10 @@ Result<VerticalEdgeStats> extract_vertical_edges(std::span<const MatchedEdgel> e
     std::size_t n = 0;
     EdgeSign sign = edgels[begin].sign;
     bool have_sign = false;
+    const std::size_t run_begin = begin;
     for (std::size_t i = begin; i < end; ++i) {
       const MatchedEdgel& e = edgels[i];
-      if (!std::isfinite(e.x_left_px) || !std::isfinite(e.disparity_px) ||
-          !(static_cast<double>(e.disparity_px) > params.min_disparity_px)) {
+      if (!usable(e, params)) {
         ++stats.edgels_invalid;
         continue;
       }
@@ -310,6 +365,7 @@ Result<VerticalEdgeStats> extract_vertical_edges(std::span<const MatchedEdgel> e
       continue;
     }
     stats.segments_refused += sm->splits_refused;
+    PieceSigns signs{edgels.subspan(run_begin, end - run_begin), params};
     for (const Segment& s : segments.items()) {
       ++stats.segments;
       if (s.size() < min_piece) {
@@ -323,7 +379,7 @@ Result<VerticalEdgeStats> extract_vertical_edges(std::span<const MatchedEdgel> e
         continue;
       }
       f.contour = contour;
-      f.sign = sign;
+      f.sign = params.sign_per_piece ? signs.of(s, sign) : sign;
       if (!grouping) {
         emit(f, rig, params, stats, out);
       } else if (!fragments.push(f)) {

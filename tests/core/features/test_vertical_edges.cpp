@@ -357,3 +357,44 @@ TEST_CASE("left-image vertical edges: collinear pieces of several contours form 
   CHECK(out.empty());
   CHECK(plain->rejected_short == 4);
 }
+
+TEST_CASE("with sign_per_piece a piece after a turn of its contour takes its own sign") {
+  // One contour runs up the left side of a bar (positive), jumps across and runs down the right
+  // side (negative), as a zero-crossing contour turns along a cross bar; a second contour
+  // continues the right side above a 1.5 in gap. Each piece alone is 1.2 ft, under 2 ft.
+  std::vector<MatchedEdgel> e;
+  const double z0 = mm(1.0);
+  const double gap = mm(1.5 / 12.0);
+  append_edge(thesis_rig(), {300.0, mm(10.0), z0}, {300.0, mm(10.0), z0 + mm(1.2)}, 1, e, {},
+              EdgeSign::positive);
+  append_edge(thesis_rig(), {600.0, mm(10.0), z0 + mm(1.2)}, {600.0, mm(10.0), z0}, 1, e, {},
+              EdgeSign::negative);
+  append_edge(thesis_rig(), {600.0, mm(10.0), z0 + mm(1.2) + gap},
+              {600.0, mm(10.0), z0 + mm(2.4) + gap}, 2, e, {}, EdgeSign::negative);
+
+  // The contour's first sign: the right side's lower piece is taken as positive and cannot
+  // join the negative piece above it.
+  const Run first = run(e);
+  CHECK(first.edges.empty());
+  CHECK(first.stats.grouped == 0);
+
+  VerticalEdgeParams per_piece;
+  per_piece.sign_per_piece = true;
+  const Run own = run(e, per_piece);
+  REQUIRE(own.edges.size() == 1);
+  CHECK(own.stats.grouped == 1);
+  CHECK(own.edges[0].sign == EdgeSign::negative);
+  CHECK(own.edges[0].midpoint.x_mm == Approx(600.0).margin(20.0));
+  CHECK(own.edges[0].bottom.z_mm == Approx(z0).margin(15.0));
+  CHECK(own.edges[0].top.z_mm == Approx(z0 + mm(2.4) + gap).margin(15.0));
+
+  // A contour of one sign gives the same edges either way.
+  std::vector<MatchedEdgel> plain;
+  edge(plain, 3, 0.0, mm(10.0), 200.0, 4.0);
+  const Run a = run(plain);
+  const Run b = run(plain, per_piece);
+  REQUIRE(a.edges.size() == 1);
+  REQUIRE(b.edges.size() == 1);
+  CHECK(a.edges[0].sign == b.edges[0].sign);
+  CHECK(a.edges[0].length_mm == b.edges[0].length_mm);
+}

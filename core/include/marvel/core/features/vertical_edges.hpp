@@ -70,6 +70,16 @@ struct VerticalEdgeParams {
   double group_max_overlap_px = 3.0;
   double group_tolerance_px = 2.5;
   double group_disparity_tolerance_px = 2.0;
+  /// Sign of each straight piece: false (the default) gives every piece of a contour the
+  /// contour's first non-horizontal sign; true gives each piece the majority sign of its own
+  /// non-horizontal edgels (ties: the contour's). A zero-crossing contour can turn a corner and
+  /// come back along an edge of the other contrast (the two sides of a window bar joined along
+  /// a cross bar), and only the per-piece sign lets such a piece group with the collinear
+  /// pieces of its own side. Off by default: on the simulated tour it finds more real long
+  /// edges (window mullions, bookcase sides) and removes every false negative of the Ch. 8
+  /// protocol, but the identical, evenly spaced window bars of the three similar rooms then
+  /// give false positives (8 of 1059 trials, all Room 913 models). Not in the thesis.
+  bool sign_per_piece = false;
   /// Pieces leaning more than this from the image columns (on the sensor) are not vertical
   /// candidates at all; the 3-D tilt test (max_tilt_deg) is made after grouping, since the
   /// disparity noise of a short piece makes its own 3-D tilt meaningless. Not in the thesis.
