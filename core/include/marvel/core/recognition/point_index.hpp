@@ -145,8 +145,9 @@ class PointIndex {
       const double dx = p.x_ft - x_ft;
       const double dy = p.y_ft - y_ft;
       const double d2 = dx * dx + dy * dy;
-      // best_d2 <= r2 throughout, so a closer point is within the radius.
-      if (d2 < best_d2 || (d2 == best_d2 && (!best.found() || p.source < best_source))) {
+      // best_d2 <= r2 throughout, so a closer point is within the radius; one comparison
+      // rejects the farther points.
+      if (d2 <= best_d2 && (d2 < best_d2 || !best.found() || p.source < best_source)) {
         best_d2 = d2;
         best_source = p.source;
         best.slot = slot;
