@@ -660,7 +660,10 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
         float d = 0.0f;
         if (matched) d = output_disparity(cx, row.value);
         CoarseSupport support;
-        if (cx.use_coarse) support = around.at(p.x_pixel, p.y_px);
+        // Only steps 6 and 8 read it: not for unmatched points.
+        if (cx.use_coarse && row.state != RowState::unmatched) {
+          support = around.at(p.x_pixel, p.y_px);
+        }
         // Step 6: the coarser channel's matches around the point choose among its candidates.
         if (row.state == RowState::ambiguous && cx.use_coarse && support.any) {
           float best = 0.0f;
