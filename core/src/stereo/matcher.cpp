@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <numbers>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -179,6 +180,7 @@ struct ChannelContext {
   float coarse_tolerance = 0.0f;
   bool is_output = false;
   std::uint32_t scale = 0;
+  float contrast_half_width = 1.0f;  ///< sigma of the channel's filter, pixels.
 };
 
 constexpr std::size_t sign_index(EdgeSign s) noexcept { return s == EdgeSign::positive ? 0 : 1; }
@@ -434,6 +436,22 @@ void smooth_along_contour(std::span<const EdgePoint> pts, std::span<float> d, in
   }
 }
 
+/// Intensity step across the crossing at sub-pixel column x of row y: |I(x + h) - I(x - h)|,
+/// the image read with linear interpolation along the row (columns clamped to the image).
+float step_contrast(ConstImageU8 img, int y, float x, float h) noexcept {
+  const std::span<const std::uint8_t> row = img.row(y);
+  const int last = img.width() - 1;
+  const auto at = [&](float xs) {
+    const float c = std::clamp(xs, 0.0f, static_cast<float>(last));
+    const int i = std::min(static_cast<int>(c), std::max(last - 1, 0));
+    const float f = c - static_cast<float>(i);
+    const float a = row[static_cast<std::size_t>(i)];
+    const float b = row[static_cast<std::size_t>(std::min(i + 1, last))];
+    return a + f * (b - a);
+  };
+  return std::fabs(at(x + h) - at(x - h));
+}
+
 /// Reported disparity (MatchedEdgel convention) of a precise plane value.
 float output_disparity(const ChannelContext& cx, float value) noexcept {
   return static_cast<float>(cx.cols.raw_min) + value + cx.match->centre_offset_x_px;
@@ -450,7 +468,8 @@ Result<void> StereoMatcher::validate(const EdgeParams& edges, const MatchParams&
       std::fabs(m.vertical_offset_px) > 1000.0f || std::fabs(m.centre_offset_x_px) > 10000.0f ||
       std::fabs(m.min_disparity_px) > 10000.0f || std::fabs(m.max_disparity_px) > 10000.0f ||
       !(m.figural_continuity_fraction >= 0.0f) || m.figural_continuity_fraction > 100.0f ||
-      !(m.coarse_consistency_fraction >= 0.0f) || m.disparity_smoothing_points > 64) {
+      !(m.coarse_consistency_fraction >= 0.0f) || m.disparity_smoothing_points > 64 ||
+      !(m.min_contrast_ratio >= 0.0f) || m.min_contrast_ratio > 1.0f) {
     return std::unexpected(Error::invalid_argument);
   }
   const DisparityColumns c = columns_of(m);
@@ -550,6 +569,7 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
     cx.coarse_tolerance =
         s > 0 ? match_.coarse_consistency_fraction * edges_.filter_width_px[s - 1] : 0.0f;
     cx.is_output = s + 1 == edges_.scale_count;
+    cx.contrast_half_width = w / (2.0f * std::numbers::sqrt2_v<float>);
     // Clusters of this channel's matches are kept at the next channel's step-8 tolerance.
     const float next_tolerance = match_.coarse_consistency_fraction * w;
     cx.scale = s;
@@ -618,6 +638,23 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
           matched = false;
           rejected = true;
           ++ss.coarse_rejected;
+        }
+        // Contrast compatibility (the output channel): the crossings of one edge seen by both
+        // cameras have about the same intensity step; a match whose steps differ by more than
+        // min_contrast_ratio pairs two different edges.
+        if (matched && !rejected && cx.is_output && match_.min_contrast_ratio > 0.0f &&
+            p.sign != EdgeSign::horizontal) {
+          const int yr = p.y_px + cx.dy;
+          if (yr >= 0 && yr < height) {
+            const float cl = step_contrast(left, p.y_px, p.x_px, cx.contrast_half_width);
+            const float cr = step_contrast(right, yr, p.x_px - (d - match_.centre_offset_x_px),
+                                           cx.contrast_half_width);
+            if (std::min(cl, cr) + 1.0f < match_.min_contrast_ratio * (std::max(cl, cr) + 1.0f)) {
+              matched = false;
+              rejected = true;
+              ++ss.contrast_rejected;
+            }
+          }
         }
         ++mark_counts[mark];
         if (matched) disparities[index] = d;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
+#include <utility>
 #include <vector>
 
 #include "alloc_guard_catch.hpp"
@@ -96,6 +98,11 @@ TEST_CASE("default match parameters are valid") {
   m = MatchParams{};
   m.vertical_tolerance_px = -1;
   REQUIRE(StereoMatcher::validate(EdgeParams{}, m).error() == Error::invalid_argument);
+  for (float r : {-0.1f, 1.5f, std::numeric_limits<float>::quiet_NaN()}) {
+    m = MatchParams{};
+    m.min_contrast_ratio = r;
+    REQUIRE(StereoMatcher::validate(EdgeParams{}, m).error() == Error::invalid_argument);
+  }
 }
 
 TEST_CASE("a textured fronto-parallel plane recovers its disparity") {
@@ -418,4 +425,48 @@ TEST_CASE("uniqueness counts claims by left features, not by points of one conto
   REQUIRE(fine.not_unique == 0u);
   REQUIRE(good >= out.size() * 9 / 10);
   REQUIRE(out.size() >= fine.left_edges.points / 2);
+}
+
+TEST_CASE("contrast compatibility rejects matches whose two steps differ") {
+  // A textured plane at 7 px; in the right image the texture of columns 120..199 is flattened
+  // to a tenth of its contrast around its mean: the crossings there still exist in both
+  // images, with steps in a ratio of about 1:10.
+  const SyntheticPair pair = render_layers(288, 227, {Surface{-100, 400, 7.0, 0.0, 11}});
+  TestImage flat = pair.right;
+  for (int y = 0; y < flat.height; ++y) {
+    for (int x = 120; x < 200; ++x) {
+      flat.at(x, y) = marvel::test::stereo::to_u8(128.0 + 0.1 * (flat.at(x, y) - 128.0));
+    }
+  }
+  const auto run = [&](const TestImage& right, float ratio, std::size_t& in_band) {
+    MatchParams m = params_for(0, 24);
+    m.min_contrast_ratio = ratio;
+    Bounded<MatchedEdgel> out(edgel_storage());
+    auto st = StereoMatcher(EdgeParams{}, m).run(pair.left.view(), right.view(), workspace(), out);
+    REQUIRE(st.has_value());
+    in_band = 0;
+    for (const MatchedEdgel& e : out) {
+      const double xr = e.x_left_px - e.disparity_px;
+      if (!e.interpolated && xr >= 125.0 && xr < 195.0) ++in_band;
+    }
+    return std::make_pair(out.size(), st->scale[2].contrast_rejected);
+  };
+  std::size_t band_plain = 0;
+  std::size_t band_off = 0;
+  std::size_t band_on = 0;
+  const auto plain = run(pair.right, MatchParams{}.min_contrast_ratio, band_plain);
+  const auto off = run(flat, 0.0f, band_off);
+  const auto on = run(flat, MatchParams{}.min_contrast_ratio, band_on);
+  std::printf(
+      "contrast: plain pair %zu matched, %u rejected; flattened band %zu / %zu matched "
+      "in it without / with the check, %u rejected\n",
+      plain.first, plain.second, band_off, band_on, on.second);
+  CAPTURE(plain.first, plain.second, band_off, band_on, off.second, on.second);
+  // The same texture in both images: (almost) nothing is rejected.
+  REQUIRE(plain.second * 100 <= plain.first);
+  REQUIRE(off.second == 0u);
+  // The flattened band's matches pair a strong and a weak step: most are rejected.
+  REQUIRE(band_off > 300u);
+  REQUIRE(band_on * 5 < band_off);
+  REQUIRE(on.second > 0u);
 }

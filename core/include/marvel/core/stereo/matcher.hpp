@@ -80,6 +80,14 @@ struct MatchParams {
   /// the positional noise of single crossings averaged out. 0 keeps every crossing's own value.
   /// 0..64.
   std::uint32_t disparity_smoothing_points = 3;
+  /// Contrast compatibility (after step 8, on the output channel): the intensity steps across a
+  /// match's left and right crossings, |I(x + sigma) - I(x - sigma)| on the images with the
+  /// channel's sigma = w / (2 sqrt 2), must be in a ratio (min + 1) / (max + 1) of at least
+  /// this. One edge seen by both cameras has about the same step; a smaller ratio pairs two
+  /// different edges (a strong step in one image with a weak crossing of texture or noise in the
+  /// other). A rejected match is treated as step 8's are (the final figural recheck). Not a step
+  /// of the thesis, which matches by contrast sign only. 0 turns it off; 0..1.
+  float min_contrast_ratio = 0.2f;
 };
 
 /// Counters of one channel (filter scale).
@@ -100,6 +108,9 @@ struct ScaleMatchStats {
   std::uint32_t coarse_resolved = 0;  ///< Ambiguous points resolved by the coarser channel (6).
   std::uint32_t coarse_rejected = 0;  ///< Matches inconsistent with the coarser channel (8).
   std::uint32_t not_unique = 0;       ///< Matches sharing their right crossing (uniqueness).
+  /// Matches whose two crossings' intensity steps differ too much
+  /// (MatchParams::min_contrast_ratio).
+  std::uint32_t contrast_rejected = 0;
   /// Matches unmatched by the final figural recheck (MatchParams::final_figural_recheck).
   std::uint32_t removed_recheck = 0;
   /// Contours with fewer than f non-horizontal points: no plane is built for them (they cannot
