@@ -16,11 +16,11 @@ struct MiddleburyScene {
   const char* name;
   float max_disparity_px;
   double truth_scale;  ///< Ground-truth PNG value per pixel of disparity.
-  /// Test bar for bad-2.0 (percent), a little above what the matcher achieves (tsukuba 0.74,
-  /// venus 0.42, teddy 3.64).
+  /// Test bar for bad-2.0 (percent), a little above what the matcher achieves (tsukuba 0.77,
+  /// venus 0.42, teddy 3.65).
   double max_bad2_pct;
   /// The bad-1.0 bar is StereoSGBM's bad-1.0 at the same pixels plus this many points: 0 is
-  /// the bar. Tsukuba does not meet it yet (ours 1.37 %, SGBM 1.05 %; most of the
+  /// the bar. Tsukuba does not meet it yet (ours 1.41 %, SGBM 1.09 %; most of the
   /// difference is errors of 1.0-1.3 px where SGBM's error is at most 1, many on a 5 | 6 px
   /// label boundary where SGBM's disparity is exactly 6: see docs/tools/marvel-stereo.md).
   double bad1_margin_over_sgbm_pct;

@@ -87,7 +87,7 @@ struct MatchParams {
   /// different edges (a strong step in one image with a weak crossing of texture or noise in the
   /// other). A rejected match is treated as step 8's are (the final figural recheck). Not a step
   /// of the thesis, which matches by contrast sign only. 0 turns it off; 0..1.
-  float min_contrast_ratio = 0.2f;
+  float min_contrast_ratio = 0.15f;
 };
 
 /// Counters of one channel (filter scale).
