@@ -58,9 +58,12 @@ GaussKernel make_kernel(float width_px) noexcept {
     return ((16.0 * (gi(j - 1) + gi(j + 1)) - (gi(j - 2) + gi(j + 2))) - 30.0 * gi(j)) / 12.0;
   };
   const int hr = k.radius + 2;
+  // h tabulated once (the step responses below sum its values, each in ascending j as before).
+  std::array<double, 2 * (kMaxKernelRadius + 2) + 1> h_table{};
+  for (int j = -hr; j <= hr; ++j) h_table[static_cast<std::size_t>(j + hr)] = h(j);
   auto step_response = [&](int x) {
     double r = 0.0;
-    for (int j = std::max(-hr, -x); j <= hr; ++j) r += h(j);
+    for (int j = std::max(-hr, -x); j <= hr; ++j) r += h_table[static_cast<std::size_t>(j + hr)];
     return r;
   };
   double best = 0.0;

@@ -283,7 +283,12 @@ BuiltPlane build_plane(const ChannelContext& cx, std::span<const EdgePoint> pts,
   const int words = row_words(cx.width);
   const std::size_t row_stride = 2 * static_cast<std::size_t>(words);
   PlaneEntry* cells = ws.plane_cells.data();
-  std::array<PlaneEntry, kMaxDisparities> listed;  // one row's candidates before thinning
+  // One row's candidates before thinning; left uninitialised (every entry read is written
+  // first), since value-initialising 2 KiB per contour cost more than listing its candidates.
+  union Listed {
+    Listed() noexcept {}  // NOLINT(modernize-use-equals-default): must not initialise `at`
+    PlaneEntry at[kMaxDisparities];
+  } listed;
   BuiltPlane built;
   std::uint32_t n = 0;           // kept cells
   std::uint32_t prev_begin = 0;  // the previous row's kept cells: [prev_begin, n)
@@ -350,7 +355,7 @@ BuiltPlane build_plane(const ChannelContext& cx, std::span<const EdgePoint> pts,
         static_assert(kPlaneOnEpipolar == 2 && kPlaneNearEpipolar == 1);
         const auto flags =
             static_cast<std::uint8_t>((((on >> bit) & 1u) << 1) | ((near >> bit) & 1u));
-        listed[count++] =
+        listed.at[count++] =
             PlaneEntry{0.0f, static_cast<std::uint16_t>(base - (w * 64 + bit)), flags};
       }
     }
@@ -359,7 +364,7 @@ BuiltPlane build_plane(const ChannelContext& cx, std::span<const EdgePoint> pts,
     built.dropped += count > room ? count - room : 0;
     count = std::min(count, room);
     built.candidates += count;
-    n += detail::thin_row(listed.data(), count, cells + prev_begin, row_begin - prev_begin, cx.jump,
+    n += detail::thin_row(listed.at, count, cells + prev_begin, row_begin - prev_begin, cx.jump,
                           cells + n);
     // The precise values of the kept cells: the sub-pixel x of the first row of the band with
     // the crossing, in the order r + 0, -1, +1, -2, +2, ... (a near-only cell: some row other

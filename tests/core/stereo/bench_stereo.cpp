@@ -258,6 +258,7 @@ int main(int argc, char** argv) {
   int views = 8;
   bool only_thesis = false;
   bool hash = false;  // --hash: output fingerprints instead of times
+  int profile = 0;    // --profile N: only our matcher on the thesis-rig pairs, N rounds (perf)
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) {
       runs = 1;
@@ -271,11 +272,50 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--thesis-only") == 0) only_thesis = true;
     if (std::strcmp(argv[i], "--stats") == 0) g_stats = true;
     if (std::strcmp(argv[i], "--hash") == 0) hash = true;
+    if (std::strcmp(argv[i], "--profile") == 0 && i + 1 < argc) {
+      profile = std::max(1, std::atoi(argv[++i]));
+    }
   }
   cv::setNumThreads(1);
   static StereoWorkspace<profiles::thesis_288x227> ws_thesis;
   static StereoWorkspace<profiles::vga_640x480> ws_vga;
   std::vector<MatchedEdgel> storage(profiles::vga_640x480.max_matches);
+  if (profile > 0) {
+    // Our matcher alone on the thesis-rig pairs (no OpenCV), `profile` rounds: for a sampling
+    // profiler, and for quick comparisons of builds (median thread CPU ms per pair of a round,
+    // the whole run and the edge stage alone).
+    const std::vector<BenchPair> rooms =
+        rendered_pairs("room914", world::thesis_rig(), 64.0f, views);
+    std::uint64_t matched = 0;
+    std::vector<double> run_ms;
+    std::vector<double> edge_ms;
+    for (int i = 0; i < profile; ++i) {
+      double t0 = now_ms();
+      for (const BenchPair& p : rooms) {
+        const StereoMatcher matcher(EdgeParams{}, p.match);
+        Bounded<MatchedEdgel> out(storage);
+        if (auto st = matcher.run(p.left_view(), p.right_view(), ws_thesis, out)) {
+          matched += st->matched;
+        }
+      }
+      run_ms.push_back((now_ms() - t0) / static_cast<double>(rooms.size()));
+      t0 = now_ms();
+      for (const BenchPair& p : rooms) {
+        run_edges(EdgeParams{}, p.match.vertical_offset_px, p.left_view(), p.right_view(),
+                  ws_thesis.view());
+      }
+      edge_ms.push_back((now_ms() - t0) / static_cast<double>(rooms.size()));
+    }
+    std::sort(run_ms.begin(), run_ms.end());
+    std::sort(edge_ms.begin(), edge_ms.end());
+    const double run = run_ms[run_ms.size() / 2];
+    const double edges = edge_ms[edge_ms.size() / 2];
+    std::printf(
+        "profile: %d rounds of %zu pairs, thread CPU ms per pair (median of the rounds): ours "
+        "%.3f (edges %.3f, matching %.3f), %llu matched\n",
+        profile, rooms.size(), run, edges, run - edges, static_cast<unsigned long long>(matched));
+    return 0;
+  }
   if (hash) {
     // The thesis-rig pairs of Room 914 and the Middlebury pairs, one matcher run each.
     const std::vector<BenchPair> rooms =
