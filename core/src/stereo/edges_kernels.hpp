@@ -64,6 +64,115 @@ void symmetric_fir(float* __restrict out, const float* __restrict c, const float
   }
 }
 
+#if defined(MARVEL_EDGES_AVX512)
+/// The row pass of kFilterLanes rows at once (AVX-512F instance): lane i of a vector is row
+/// y0 + i, so the filter runs along x as the column pass runs along y (two outputs share each
+/// tap's loads, all loads aligned), between two block transposes. Every pixel gets
+/// symmetric_fir's operations in its order (the same bytes).
+constexpr int kRowBlock = kFilterLanes;
+using FilterIV = std::int32_t __attribute__((vector_size(4 * kFilterLanes)));
+static_assert(kRowBlock == 16);
+
+/// Transposes 16 vectors in place (r[i][j] becomes r[j][i]): four levels of block swaps, level
+/// h exchanging bit h of the row index with bit h of the lane index.
+[[gnu::always_inline]] inline void transpose16(std::array<FilterV, kRowBlock>& r) noexcept {
+  const auto level = [&r](int h, FilterIV lo, FilterIV hi) {
+    for (int i = 0; i < kRowBlock; ++i) {
+      if ((i & h) != 0) continue;
+      const FilterV a = r[static_cast<std::size_t>(i)];
+      const FilterV b = r[static_cast<std::size_t>(i + h)];
+      r[static_cast<std::size_t>(i)] = __builtin_shuffle(a, b, lo);
+      r[static_cast<std::size_t>(i + h)] = __builtin_shuffle(a, b, hi);
+    }
+  };
+  level(8, FilterIV{0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23},
+        FilterIV{8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31});
+  level(4, FilterIV{0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27},
+        FilterIV{4, 5, 6, 7, 20, 21, 22, 23, 12, 13, 14, 15, 28, 29, 30, 31});
+  level(2, FilterIV{0, 1, 16, 17, 4, 5, 20, 21, 8, 9, 24, 25, 12, 13, 28, 29},
+        FilterIV{2, 3, 18, 19, 6, 7, 22, 23, 10, 11, 26, 27, 14, 15, 30, 31});
+  level(1, FilterIV{0, 16, 2, 18, 4, 20, 6, 22, 8, 24, 10, 26, 12, 28, 14, 30},
+        FilterIV{1, 17, 3, 19, 5, 21, 7, 23, 9, 25, 11, 27, 13, 29, 15, 31});
+}
+
+/// Flat float memory of a plane (rows at their stride, the last row's width): its first
+/// 64-byte aligned float and the floats from there.
+struct FlatPlane {
+  float* data;
+  std::size_t size;
+};
+inline FlatPlane flat_plane(const ImageF32& p) noexcept {
+  if (p.width() <= 0 || p.height() <= 0) return {nullptr, 0};
+  float* base = p.row(0).data();
+  const std::size_t total =
+      static_cast<std::size_t>(p.height() - 1) * static_cast<std::size_t>(p.stride()) +
+      static_cast<std::size_t>(p.width());
+  const auto at = reinterpret_cast<std::uintptr_t>(base);
+  const std::size_t skip = ((64u - (at % 64u)) % 64u) / sizeof(float);
+  if (at % sizeof(float) != 0 || skip >= total) return {nullptr, 0};
+  return {base + skip, total - skip};
+}
+
+/// Rows y0 .. y0 + 15 of the row pass. `rows` holds 16 padded rows of `pitch` floats (the
+/// input of row y0 + i at rows + i * pitch + r, its borders replicated r pixels each side);
+/// `t` (pitch * 16 floats) their transpose: t[(x + r) * 16 + i]. Both 64-byte aligned, pitch a
+/// multiple of 16.
+void smooth_row_block(const float* __restrict rows, float* __restrict t, int pitch,
+                      const GaussKernel& k, int w, int y0, const EdgeScratch& s) noexcept {
+  constexpr std::size_t kV = kRowBlock;
+  std::array<FilterV, kRowBlock> v;
+  for (int xb = 0; xb < pitch; xb += kRowBlock) {
+    for (std::size_t i = 0; i < kV; ++i) {
+      v[i] = load_fv<FilterV>(rows + i * static_cast<std::size_t>(pitch) +
+                              static_cast<std::size_t>(xb));
+    }
+    transpose16(v);
+    std::memcpy(t + static_cast<std::size_t>(xb) * kV, v.data(), sizeof v);
+  }
+  const int r = k.radius;
+  const float* c = t + static_cast<std::size_t>(r) * kV;  // c + x * 16: pixel x of the rows
+  const auto at = [&](int x) { return load_fv<FilterV>(c + static_cast<std::ptrdiff_t>(x) * 16); };
+  for (int xb = 0; xb < w; xb += kRowBlock) {
+    const int n = std::min(kRowBlock, w - xb);
+    int j = 0;
+    for (; j + 2 <= n; j += 2) {  // pixels x, x + 1: the column pass's two-row sharing
+      const int x = xb + j;
+      FilterV pl = at(x), ph = at(x + 1);
+      FilterV a = k.taps[0] * pl, b = k.taps[0] * ph;
+      for (int tp = 1; tp <= r; ++tp) {
+        const float gt = k.taps[static_cast<std::size_t>(tp)];
+        const FilterV l = at(x - tp), hv = at(x + 1 + tp);
+        a = a + gt * (l + ph);
+        b = b + gt * (pl + hv);
+        pl = l;
+        ph = hv;
+      }
+      v[static_cast<std::size_t>(j)] = a;
+      v[static_cast<std::size_t>(j + 1)] = b;
+    }
+    if (j < n) {  // a last single pixel
+      const int x = xb + j;
+      FilterV a = k.taps[0] * at(x);
+      for (int tp = 1; tp <= r; ++tp) {
+        a = a + k.taps[static_cast<std::size_t>(tp)] * (at(x - tp) + at(x + tp));
+      }
+      v[static_cast<std::size_t>(j)] = a;
+      ++j;
+    }
+    for (; j < kRowBlock; ++j) v[static_cast<std::size_t>(j)] = FilterV{};
+    transpose16(v);
+    for (std::size_t i = 0; i < kV; ++i) {
+      float* out = s.smooth_x.row(y0 + static_cast<int>(i)).data() + xb;
+      if (n == kRowBlock) {
+        std::memcpy(out, &v[i], sizeof v[i]);  // one vector store (a sized copy is a loop)
+      } else {
+        for (int q = 0; q < n; ++q) out[q] = v[i][q];
+      }
+    }
+  }
+}
+#endif
+
 /// smooth_x = G * I along the rows (I resampled vertically by `shift` rows), borders
 /// replicated; uses s.row as the padded row.
 void smooth_rows(ConstImageU8 image, const GaussKernel& k, float shift,
@@ -81,21 +190,47 @@ void smooth_rows(ConstImageU8 image, const GaussKernel& k, float shift,
   }
   const float frac = std::fabs(shift);
   const int step = shift < 0.0f ? -1 : 1;
-  for (int y = 0; y < h; ++y) {
+  // Row y of the input (resampled), padded: pixel x at out[x], borders replicated from
+  // out[-r] to out[w + r - 1].
+  const auto padded_row = [&](int y, float* __restrict out) {
     const std::uint8_t* __restrict src = image.row(y).data();
     if (frac > 0.0f) {
       const std::uint8_t* __restrict nb = image.row(std::clamp(y + step, 0, h - 1)).data();
       for (int x = 0; x < w; ++x) {
         const auto a = static_cast<float>(src[x]);
-        c[x] = a + frac * (static_cast<float>(nb[x]) - a);
+        out[x] = a + frac * (static_cast<float>(nb[x]) - a);
       }
     } else {
-      for (int x = 0; x < w; ++x) c[x] = static_cast<float>(src[x]);
+      for (int x = 0; x < w; ++x) out[x] = static_cast<float>(src[x]);
     }
     for (int x = 0; x < r; ++x) {
-      pad[x] = c[0];
-      c[w + x] = c[w - 1];
+      out[x - r] = out[0];
+      out[w + x] = out[w - 1];
     }
+  };
+  int y = 0;
+#if defined(MARVEL_EDGES_AVX512)
+  // Blocks of 16 rows for the wider kernels (for r = 6 the transposes cost about what the
+  // shared loads save), in the planes the column pass and the Laplacian fill later.
+  if (r >= 8) {
+    const int pitch = (w + 2 * r + kRowBlock - 1) / kRowBlock * kRowBlock;
+    const FlatPlane rows = flat_plane(s.second_x);
+    const FlatPlane t = flat_plane(s.response);
+    const auto need = static_cast<std::size_t>(pitch) * kRowBlock;
+    if (rows.size >= need && t.size >= need) {
+      for (; y + kRowBlock <= h; y += kRowBlock) {
+        for (int i = 0; i < kRowBlock; ++i) {
+          float* row = rows.data + static_cast<std::size_t>(i) * static_cast<std::size_t>(pitch);
+          padded_row(y + i, row + r);
+          for (int x = w + 2 * r; x < pitch; ++x) row[x] = row[w + 2 * r - 1];
+        }
+        smooth_row_block(rows.data, t.data, pitch, k, w, y, s);
+      }
+    }
+  }
+#endif
+  for (; y < h; ++y) {
+    padded_row(y, c);
     symmetric_fir(s.smooth_x.row(y).data(), c, lo.data(), hi.data(), k, w);
   }
 }
