@@ -648,6 +648,49 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
     if (cx.use_coarse) coarse.summarise_around(ws.coarse_around);
     const SupportGrid* window = cx.use_coarse && match_.coarse_search_window ? &around : nullptr;
 
+    // Uniqueness: a right crossing claimed by several left points of the channel (on its
+    // epipolar row) is a match of none of them.
+    const std::span<const EdgePoint> all = points.items();
+    const auto right_column = [&](const EdgePoint& p, float d) {
+      return static_cast<int>(round_to_long(p.x_px - (d - match_.centre_offset_x_px)));
+    };
+    const auto claimable = [&](const EdgePoint& p, int xr) {
+      const int yr = p.y_px + cx.dy;
+      return p.sign != EdgeSign::horizontal && xr >= 0 && xr < width && yr >= 0 && yr < height;
+    };
+    // claims: 0 none, 1 one feature, 2 several; owner: the first claimant's point index. The
+    // edge stage is done with both planes; each match claims its crossing as it is made (points
+    // in index order, as contours are consecutive runs of them).
+    const ImageU8 claims = ws.edge.visited;
+    const ImageF32 owner = ws.edge.response;  // free until the next channel's edge stage
+    const auto matched_at = [&](std::size_t i) {
+      return disparities[i] != kNoDisparity && disparities[i] != kRejectedDisparity;
+    };
+    // Points of one left contour at most kSameFeaturePoints apart along it are one feature
+    // (a contour stepping sideways puts neighbouring points on one row).
+    constexpr std::size_t kSameFeaturePoints = 2;
+    const auto same_feature = [&](std::size_t i, std::size_t j) {
+      return all[i].contour == all[j].contour && (i > j ? i - j : j - i) <= kSameFeaturePoints;
+    };
+    if (match_.unique_right_matches) {
+      for (int y = 0; y < height; ++y) {
+        std::uint8_t* row = claims.row(y).data();
+        for (int x = 0; x < width; ++x) row[x] = 0;
+      }
+    }
+    const auto claim = [&](std::size_t i, float d) {
+      const int xr = right_column(all[i], d);
+      if (!claimable(all[i], xr)) return;
+      const int yr = all[i].y_px + cx.dy;
+      std::uint8_t& c = claims(xr, yr);
+      if (c == 0) {
+        c = 1;
+        owner(xr, yr) = static_cast<float>(i);
+      } else if (c == 1 && !same_feature(i, static_cast<std::size_t>(owner(xr, yr)))) {
+        c = 2;
+      }
+    };
+
     // Steps 3-5: every left contour's disparity-space plane over the whole disparity range.
     std::array<std::uint32_t, 256> mark_counts{};  // points by stage_mark byte
     for (std::size_t k = 0; k < contours.size(); ++k) {
@@ -736,7 +779,10 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
           }
         }
         ++mark_counts[mark];
-        if (matched) disparities[index] = d;
+        if (matched) {
+          disparities[index] = d;
+          if (match_.unique_right_matches) claim(index, d);
+        }
         if (rejected && match_.final_figural_recheck) disparities[index] = kRejectedDisparity;
         marks[index] = mark;
       }
@@ -750,47 +796,6 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
       ss.after_gradient += (m & stage_mark::gradient) != 0 ? c : 0u;
       ss.after_subsumption += (m & stage_mark::subsumption) != 0 ? c : 0u;
       ss.after_consistency += (m & stage_mark::consistent) != 0 ? c : 0u;
-    }
-    // Uniqueness: a right crossing claimed by several left points of the channel (on its
-    // epipolar row) is a match of none of them.
-    const std::span<const EdgePoint> all = points.items();
-    const auto right_column = [&](const EdgePoint& p, float d) {
-      return static_cast<int>(round_to_long(p.x_px - (d - match_.centre_offset_x_px)));
-    };
-    const auto claimable = [&](const EdgePoint& p, int xr) {
-      const int yr = p.y_px + cx.dy;
-      return p.sign != EdgeSign::horizontal && xr >= 0 && xr < width && yr >= 0 && yr < height;
-    };
-    // claims: 0 none, 1 one feature, 2 several; owner: the first claimant's point index.
-    const ImageU8 claims = ws.edge.visited;
-    const ImageF32 owner = ws.edge.response;  // free until the next channel's edge stage
-    const auto matched_at = [&](std::size_t i) {
-      return disparities[i] != kNoDisparity && disparities[i] != kRejectedDisparity;
-    };
-    // Points of one left contour at most kSameFeaturePoints apart along it are one feature
-    // (a contour stepping sideways puts neighbouring points on one row).
-    constexpr std::size_t kSameFeaturePoints = 2;
-    const auto same_feature = [&](std::size_t i, std::size_t j) {
-      return all[i].contour == all[j].contour && (i > j ? i - j : j - i) <= kSameFeaturePoints;
-    };
-    if (match_.unique_right_matches) {
-      for (int y = 0; y < height; ++y) {
-        std::uint8_t* row = claims.row(y).data();
-        for (int x = 0; x < width; ++x) row[x] = 0;
-      }
-      for (std::size_t i = 0; i < all.size(); ++i) {
-        if (!matched_at(i)) continue;
-        const int xr = right_column(all[i], disparities[i]);
-        if (!claimable(all[i], xr)) continue;
-        const int yr = all[i].y_px + cx.dy;
-        std::uint8_t& c = claims(xr, yr);
-        if (c == 0) {
-          c = 1;
-          owner(xr, yr) = static_cast<float>(i);
-        } else if (c == 1 && !same_feature(i, static_cast<std::size_t>(owner(xr, yr)))) {
-          c = 2;
-        }
-      }
     }
     // Per contour (contours are consecutive runs of the points, in point order; points of no
     // contour have no match): the uniqueness check of its matches, the final figural recheck,
