@@ -644,7 +644,9 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
     // Clusters of this channel's matches are kept at the next channel's step-8 tolerance.
     const float next_tolerance = match_.coarse_consistency_fraction * w;
     cx.scale = s;
-    finer.clear();
+    // Only a next channel that checks against this one reads its grid.
+    const bool feeds_next = match_.coarse_to_fine && s + 1 < edges_.scale_count;
+    if (feeds_next) finer.clear();
     if (cx.use_coarse) coarse.summarise_around(ws.coarse_around);
     const SupportGrid* window = cx.use_coarse && match_.coarse_search_window ? &around : nullptr;
 
@@ -828,7 +830,7 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
         const EdgePoint& p = cp[q];
         marks[contour.first + q] |= stage_mark::output;
         ++ss.output;
-        finer.add(p.x_pixel, p.y_px, d, next_tolerance);
+        if (feeds_next) finer.add(p.x_pixel, p.y_px, d, next_tolerance);
         if (cx.is_output) {
           MatchedEdgel e;
           e.x_left_px = p.x_px;
