@@ -805,6 +805,11 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
     for (const EdgeContour& contour : contours) {
       const std::span<const EdgePoint> cp = all.subspan(contour.first, contour.count);
       const std::span<float> cd = disparities.subspan(contour.first, contour.count);
+      // A contour without a match or a rejected match (most of them: those whose plane was
+      // not built, and planes that matched nothing) has nothing to check, update or output.
+      bool any = false;
+      for (const float v : cd) any |= v != kNoDisparity;
+      if (!any) continue;
       if (match_.unique_right_matches) {
         for (std::size_t q = 0; q < cp.size(); ++q) {
           if (!matched_at(contour.first + q)) continue;
