@@ -358,7 +358,7 @@ TEST_CASE("left-image vertical edges: collinear pieces of several contours form 
   CHECK(plain->rejected_short == 4);
 }
 
-TEST_CASE("with sign_per_piece a piece after a turn of its contour takes its own sign") {
+TEST_CASE("a piece after a turn of its contour takes its own sign (sign_per_piece, default)") {
   // One contour runs up the left side of a bar (positive), jumps across and runs down the right
   // side (negative), as a zero-crossing contour turns along a cross bar; a second contour
   // continues the right side above a 1.5 in gap. Each piece alone is 1.2 ft, under 2 ft.
@@ -372,14 +372,17 @@ TEST_CASE("with sign_per_piece a piece after a turn of its contour takes its own
   append_edge(thesis_rig(), {600.0, mm(10.0), z0 + mm(1.2) + gap},
               {600.0, mm(10.0), z0 + mm(2.4) + gap}, 2, e, {}, EdgeSign::negative);
 
-  // The contour's first sign: the right side's lower piece is taken as positive and cannot
-  // join the negative piece above it.
-  const Run first = run(e);
+  // The contour's first sign (sign_per_piece off): the right side's lower piece is taken as
+  // positive and cannot join the negative piece above it.
+  VerticalEdgeParams contour_sign;
+  contour_sign.sign_per_piece = false;
+  const Run first = run(e, contour_sign);
   CHECK(first.edges.empty());
   CHECK(first.stats.grouped == 0);
 
-  VerticalEdgeParams per_piece;
-  per_piece.sign_per_piece = true;
+  // The default: each piece's own sign.
+  CHECK(VerticalEdgeParams{}.sign_per_piece);
+  const VerticalEdgeParams per_piece;
   const Run own = run(e, per_piece);
   REQUIRE(own.edges.size() == 1);
   CHECK(own.stats.grouped == 1);
@@ -391,7 +394,7 @@ TEST_CASE("with sign_per_piece a piece after a turn of its contour takes its own
   // A contour of one sign gives the same edges either way.
   std::vector<MatchedEdgel> plain;
   edge(plain, 3, 0.0, mm(10.0), 200.0, 4.0);
-  const Run a = run(plain);
+  const Run a = run(plain, contour_sign);
   const Run b = run(plain, per_piece);
   REQUIRE(a.edges.size() == 1);
   REQUIRE(b.edges.size() == 1);

@@ -303,10 +303,9 @@ TEST_CASE("sim protocol: the 1059 trials of thesis 8.1 over the rendered tour", 
   }
   std::printf("\n");
 
-  // The bars (thesis 8.2-8.3), printed with whether they are met. No false positive and
-  // the Model 1 bar are held as they are (met: 0 and 6.1 %); the from-Model-5 bar is not met yet
-  // (8.3 %: one data set of Room 915 with a person in it, docs/eval-protocol.md), so the test
-  // holds 10 % as a floor against regression; the localisation bars are held as they are.
+  // The bars (thesis 8.2-8.3), printed with whether they are met. All five are met
+  // (no false positive, Model 1 at 9.1 %, 0 % from Model 5 on, localisation within both
+  // limits) and held at the goals, so the test fails if one regresses.
   auto met = [](bool b) { return b ? "met" : "NOT met"; };
   std::printf("[protocol] goal: no false positive in 1059 trials: %d (%s)\n", s.false_positives,
               met(s.false_positives == 0));
@@ -317,7 +316,12 @@ TEST_CASE("sim protocol: the 1059 trials of thesis 8.1 over the rendered tour", 
       100.0 * s.max_fn_rate_from_model5, met(s.max_fn_rate_from_model5 <= 0.05));
   CHECK(s.false_positives == 0);
   CHECK(s.fn_rate_model1 <= 0.14);
-  CHECK(s.max_fn_rate_from_model5 <= 0.10);
+  CHECK(s.max_fn_rate_from_model5 <= 0.05);
+  CHECK(s.bar_no_false_positive);
+  CHECK(s.bar_fn_model1);
+  CHECK(s.bar_fn_from_model5);
+  CHECK(s.bar_localisation_median);
+  CHECK(s.bar_localisation_max);
   CHECK(s.localisation.accepted > 0);
   CHECK(s.localisation.median_ft <= 0.5);
   CHECK(s.localisation.median_deg <= 3.0);

@@ -101,6 +101,7 @@ std::expected<std::vector<SimVisit>, std::string> load_visits(const SimProtocolO
       auto params = core::pipeline::data_set_params_for(seq->header.rig, 1.0);
       if (!params) return std::unexpected(core_error(dir.string() + ": rig", params.error()));
       params->max_position_uncertainty_ft = options.max_position_uncertainty_ft;
+      params->vertical = options.vertical;
       if (!have_rig) {
         rig_out = seq->header.rig;
         have_rig = true;
@@ -428,6 +429,7 @@ core::recognition::RecognitionParams sim_recognition_params() noexcept {
   core::recognition::RecognitionParams p;
   p.variance_small_squares2 = 0.0;
   p.variance_change_squares2 = 0.001;
+  p.recognition_radius_squares = 0.8;
   return p;
 }
 

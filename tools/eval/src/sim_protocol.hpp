@@ -26,10 +26,15 @@ namespace marvel::eval {
 
 using core::recognition::Transform2;
 
-/// The thesis' recognition parameters except the refinement's stopping rule: delta_1 off and
-/// delta_2 = 0.001 squared squares, i.e. each radius iterated until S^2 has converged (the
-/// thesis' delta_1 = 1 ft^2 stops after one update per radius on these data sets, see
-/// docs/eval-protocol.md).
+/// The thesis' recognition parameters except two that the thesis tied to data points at square
+/// centres, which the protocol's points are not (PointPosition::feature_mean): the
+/// refinement's stopping rule, delta_1 off and delta_2 = 0.001 squared squares, i.e. each
+/// radius iterated until S^2 has converged (the thesis' delta_1 = 1 ft^2 stops after one update
+/// per radius on these data sets); and the radius of the transform and recognition tests, 0.8
+/// squares instead of 1 (8.8: 1 ft "to match the spacing between the grid square centers";
+/// a feature's measured position varies by the stereo error, and 0.8 ft holds 98.8 % of the
+/// same-room matches within 1 ft at the true pose). The search radii stay 3, 2, 1. See
+/// docs/eval-protocol.md.
 [[nodiscard]] core::recognition::RecognitionParams sim_recognition_params() noexcept;
 
 struct SimProtocolOptions {
@@ -50,6 +55,9 @@ struct SimProtocolOptions {
   double max_position_uncertainty_ft = core::pipeline::DataSetParams{}.max_position_uncertainty_ft;
   /// Where each data point lies in its grid square (core/pipeline/data_set_builder.hpp).
   core::pipeline::PointPosition point_position = core::pipeline::PointPosition::feature_mean;
+  /// The vertical-edge stage of every data set (core/features/vertical_edges.hpp). Default: the
+  /// core's defaults, as DataSetBuilder uses them.
+  core::features::VerticalEdgeParams vertical{};
 };
 
 /// Progress: a short description of the step being started.

@@ -380,7 +380,9 @@ void add_sim_protocol_sections(HtmlReport& report, const SimProtocolResult& resu
            : std::string("; every edge kept")) +
       "). Refinement stops: delta_1 = " + fixed(result.recognition.variance_small_squares2, 3) +
       ", delta_2 = " + fixed(result.recognition.variance_change_squares2, 3) +
-      " squared squares (thesis: 1 and 0.1). For Rooms 913, 914 and 915 Model 1 is the "
+      " squared squares (thesis: 1 and 0.1); transform and recognition tests at " +
+      fixed(result.recognition.recognition_radius_squares, 2) +
+      " squares (thesis: 1, the smallest search radius). For Rooms 913, 914 and 915 Model 1 is the "
       "first data set and Model k the update of Model k-1 with data set k, brought into the "
       "model frame by recognising it against Model k-1; when that recognition fails the true "
       "transform from the manifests' ground truth is used instead (counted below), so the "

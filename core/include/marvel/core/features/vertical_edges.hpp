@@ -70,16 +70,16 @@ struct VerticalEdgeParams {
   double group_max_overlap_px = 3.0;
   double group_tolerance_px = 2.5;
   double group_disparity_tolerance_px = 2.0;
-  /// Sign of each straight piece: false (the default) gives every piece of a contour the
-  /// contour's first non-horizontal sign; true gives each piece the majority sign of its own
-  /// non-horizontal edgels (ties: the contour's). A zero-crossing contour can turn a corner and
-  /// come back along an edge of the other contrast (the two sides of a window bar joined along
-  /// a cross bar), and only the per-piece sign lets such a piece group with the collinear
-  /// pieces of its own side. Off by default: on the simulated tour it finds more real long
-  /// edges (window mullions, bookcase sides) and removes every false negative of the Ch. 8
-  /// protocol, but the identical, evenly spaced window bars of the three similar rooms then
-  /// give false positives (8 of 1059 trials, all Room 913 models). Not in the thesis.
-  bool sign_per_piece = false;
+  /// Sign of each straight piece: true (the default) gives each piece the majority sign of its
+  /// own non-horizontal edgels (ties: the contour's first non-horizontal sign); false gives
+  /// every piece of a contour the contour's first sign. A zero-crossing contour can turn a
+  /// corner and come back along an edge of the other contrast (the two sides of a window bar
+  /// joined along a cross bar), so with the contour's sign such a piece carries the wrong sign
+  /// and cannot group with the collinear pieces of its own side: a bug of the grouping, which
+  /// is why it is on. On the turntable views it keeps 432 edges instead of 343 (depth within
+  /// bounds 98.8 % instead of 98.3 %), and the simulated tour's windows give the same mullions
+  /// in every visit (docs/pipeline-accuracy.md, docs/eval-protocol.md). Not in the thesis.
+  bool sign_per_piece = true;
   /// Pieces leaning more than this from the image columns (on the sensor) are not vertical
   /// candidates at all; the 3-D tilt test (max_tilt_deg) is made after grouping, since the
   /// disparity noise of a short piece makes its own 3-D tilt meaningless. Not in the thesis.
