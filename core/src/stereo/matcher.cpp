@@ -107,24 +107,34 @@ struct CoarseGrid {
   }
   /// `out` cell (cx, cy) = the summary of the 3x3 cells around (cx, cy) (same grid size).
   void summarise_around(std::span<CoarseSummary> out) const noexcept {
+    // Without branches on the cells' emptiness (unpredictable): an empty cell adds its +0 sum
+    // and zero count, which change no sum (a sum from +0 is never -0), and the infinities,
+    // which change no minimum or maximum; so the results are those of visiting only the
+    // non-empty cells in the same order.
+    constexpr float kInf = std::numeric_limits<float>::infinity();
     for (int cy = 0; cy < rows; ++cy) {
       for (int cx = 0; cx < columns; ++cx) {
-        CoarseSummary s;
+        float lo = kInf;
+        float hi = -kInf;
+        float sum = 0.0f;
+        std::uint32_t count = 0;
         for (int gy = std::max(cy - 1, 0); gy <= std::min(cy + 1, rows - 1); ++gy) {
           for (int gx = std::max(cx - 1, 0); gx <= std::min(cx + 1, columns - 1); ++gx) {
             const CoarseCell& c = cells[static_cast<std::size_t>(gy * columns + gx)];
-            if (c.count == 0) continue;
-            if (s.count == 0) {
-              s.min_disparity = c.min_disparity;
-              s.max_disparity = c.max_disparity;
-            } else {
-              s.min_disparity = std::min(s.min_disparity, c.min_disparity);
-              s.max_disparity = std::max(s.max_disparity, c.max_disparity);
-            }
-            s.sum_disparity += c.sum_disparity;
-            s.count += c.count;
+            const bool any = c.count != 0;
+            lo = std::min(lo, any ? c.min_disparity : kInf);
+            hi = std::max(hi, any ? c.max_disparity : -kInf);
+            sum += c.sum_disparity;
+            count += c.count;
           }
         }
+        CoarseSummary s;
+        if (count != 0) {
+          s.min_disparity = lo;
+          s.max_disparity = hi;
+        }
+        s.sum_disparity = sum;
+        s.count = count;
         out[static_cast<std::size_t>(cy * columns + cx)] = s;
       }
     }
