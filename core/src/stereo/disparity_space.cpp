@@ -141,8 +141,27 @@ void extend(const DisparityPlane& p, float h, PlaneScratch& s, PlaneStats& st) n
 
 /// Concatenates linked tracks into chains, interpolating disparity linearly over the
 /// horizontal points between them.
-void flatten(PlaneScratch& s, PlaneStats& st) noexcept {
+/// Returns the chains' cells: chain_cells, or track_cells themselves when no track is linked
+/// (every chain is then one track with its own cells, which are not copied; the chain list
+/// has room for every track and the chain cells for every track cell, so nothing is dropped
+/// either way).
+PlaneCell* flatten(PlaneScratch& s, PlaneStats& st) noexcept {
   std::span<const PlaneTrack> tracks = s.tracks.items();
+  bool linked = false;
+  for (const PlaneTrack& t : tracks) linked = linked || t.next >= 0;
+  static_assert(decltype(s.chains)::kCapacity >= decltype(s.tracks)::kCapacity &&
+                decltype(s.chain_cells)::kCapacity >= decltype(s.track_cells)::kCapacity);
+  if (!linked) {
+    for (const PlaneTrack& head : tracks) {
+      PlaneTrack c;
+      c.first_row = head.first_row;
+      c.cell_offset = head.cell_offset;
+      c.count = head.count;
+      c.matched_count = head.count;
+      if (c.count > 0) s.chains.push(c);
+    }
+    return s.track_cells.begin();
+  }
   for (const PlaneTrack& head : tracks) {
     if (head.has_previous) continue;
     if (s.chains.full()) {
@@ -181,6 +200,7 @@ void flatten(PlaneScratch& s, PlaneStats& st) noexcept {
     if (!ok) ++st.cells_dropped;
     if (c.count > 0) s.chains.push(c);
   }
+  return s.chain_cells.begin();
 }
 
 /// The stage marks of 5-2.a, 5-2.b and 5-2.c (Figs. 3-12..3-14), in one pass over the rows:
@@ -313,10 +333,11 @@ void disparity_gradient(PlaneTrack& chain, PlaneCell* c, const PlaneParams& prm,
 
 /// Splits the surviving chains into pieces (maximal runs of kept cells) and rechecks figural
 /// continuity on pieces of chains that lost cells.
-void make_pieces(PlaneScratch& s, const PlaneParams& prm, PlaneStats& st) noexcept {
+void make_pieces(PlaneScratch& s, const PlaneCell* chain_cells, const PlaneParams& prm,
+                 PlaneStats& st) noexcept {
   for (const PlaneTrack& chain : s.chains.items()) {
     if (chain.removed) continue;
-    const PlaneCell* c = s.chain_cells.items().data() + chain.cell_offset;
+    const PlaneCell* c = chain_cells + chain.cell_offset;
     std::uint32_t q = 0;
     while (q < chain.count) {
       if (c[q].removed) {
@@ -376,10 +397,10 @@ void subsume(PlaneScratch& s, const PlaneParams& prm, PlaneStats& st) noexcept {
 
 /// Consistent disparities (5-3.b) and the per-row results. Work is proportional to the cells
 /// of the surviving pieces (plus the nonzero histogram bins per ambiguous cell).
-void consistent(const DisparityPlane& p, PlaneScratch& s, const PlaneParams& prm,
-                std::span<PlaneRow> rows, PlaneStats& st) noexcept {
+void consistent(const DisparityPlane& p, PlaneScratch& s, const PlaneCell* chain_cells,
+                const PlaneParams& prm, std::span<PlaneRow> rows, PlaneStats& st) noexcept {
   std::span<const PlaneTrack> pieces = s.pieces.items();
-  std::span<const PlaneCell> cells = s.chain_cells.items();
+  const PlaneCell* cells = chain_cells;
   for (std::uint32_t k = 0; k < p.disparities; ++k) s.histogram[k] = 0;
   for (std::uint32_t i = 0; i < p.rows; ++i) s.coverage[i] = 0;
   for (const PlaneTrack& t : pieces) {
@@ -522,7 +543,7 @@ Result<PlaneStats> process_disparity_plane(const DisparityPlane& plane, const Pl
   mark_thinned(plane, rows, st);
   follow(plane, jump, s, st);                         // 5-1
   extend(plane, prm.horizontal_extension_px, s, st);  // 5-2.a
-  flatten(s, st);
+  PlaneCell* const chain_cells = flatten(s, st);
   for (PlaneTrack& c : s.chains.items()) {  // 5-2.b
     if (c.matched_count < prm.figural_continuity_length) {
       c.removed = true;
@@ -531,13 +552,13 @@ Result<PlaneStats> process_disparity_plane(const DisparityPlane& plane, const Pl
   }
   for (PlaneTrack& c : s.chains.items()) {  // 5-2.c
     if (!c.removed) {
-      disparity_gradient(c, s.chain_cells.items().data() + c.cell_offset, prm, s, st);
+      disparity_gradient(c, chain_cells + c.cell_offset, prm, s, st);
     }
   }
-  make_pieces(s, prm, st);                                               // 5-2.c recheck
+  make_pieces(s, chain_cells, prm, st);                                  // 5-2.c recheck
   mark_unique(s.chains.items(), s.pieces.items(), plane.rows, s, rows);  // Figs. 3-12..3-14
   subsume(s, prm, st);                                                   // 5-3.a
-  consistent(plane, s, prm, rows, st);                                   // 5-3.b
+  consistent(plane, s, chain_cells, prm, rows, st);                      // 5-3.b
   return st;
 }
 
