@@ -67,8 +67,9 @@ std::expected<bool, PlaceError> PlaceRecogniser::search(bool neighbourhood,
   const std::span<const cm::ModelRecord> models = database_.models();
   FixedVector<cm::ModelId, 64> near;
   if (neighbourhood && current_) {
-    near.push(*current_);
+    // neighbours() clears its output first: the current place is added after it.
     map_.neighbours(*current_, near);
+    near.push(*current_);
   }
   std::size_t n = 0;
   for (std::size_t slot = 0; slot < models.size() && slot < features_.size(); ++slot) {
@@ -112,6 +113,7 @@ std::expected<bool, PlaceError> PlaceRecogniser::search(bool neighbourhood,
       d.closest = o.id;
       d.closest_model_fraction = o.match.model_fraction;
       d.closest_data_fraction = o.match.data_fraction;
+      d.closest_pose = o.match.robot_pose;
     }
   }
   return true;
@@ -208,14 +210,16 @@ std::optional<std::uint32_t> PlaceRecogniser::agreeing_contender(
       const PoseDifference e =
           pose_difference(o.match.robot_pose, cr::robot_pose_in_model(seed.model_to_data));
       if (e.distance_ft <= params_.prior_gate_ft && e.angle_rad <= params_.prior_gate_rad) {
-        agreeing = i;
+        if (!agreeing) agreeing = i;  // contenders are in rank order: the first is the best
         ++count;
       }
       break;
     }
   }
-  if (count != 1) return std::nullopt;
-  return agreeing;
+  if (count == 1 || (count > 1 && params_.best_of_agreeing && count == result.passed)) {
+    return agreeing;
+  }
+  return std::nullopt;
 }
 
 std::expected<PlaceDecision, PlaceError> PlaceRecogniser::process(
@@ -234,8 +238,12 @@ std::expected<PlaceDecision, PlaceError> PlaceRecogniser::process(
   const bool have_near = current_.has_value();
   auto first = search(have_near, seeds, d, result);
   if (!first) return std::unexpected(first.error());
-  if (have_near && params_.widen_when_unrecognised && result.verdict == cr::Verdict::new_location) {
+  const bool none_passed = result.verdict == cr::Verdict::new_location ||
+                           (params_.widen_after_near_miss &&
+                            result.verdict == cr::Verdict::ambiguous && result.passed == 0);
+  if (have_near && params_.widen_when_unrecognised && none_passed) {
     d.widened = true;
+    d.refused = 0;  // the second round tries every model again, the first round's among them
     auto second = search(false, seeds, d, result);
     if (!second) return std::unexpected(second.error());
   }

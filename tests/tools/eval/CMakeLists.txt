@@ -23,6 +23,11 @@ add_test(NAME "marvel-eval: laser loop over aces, scored"
   COMMAND test_eval_laser "[.laser-run]")
 set_tests_properties("marvel-eval: laser loop over aces, scored" PROPERTIES
   LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
+# The goals (no false positive, 80 % recall, median pose error) on each of the four logs.
+add_test(NAME "marvel-eval: laser loop over the four logs, goals"
+  COMMAND test_eval_laser "[.laser-all]")
+set_tests_properties("marvel-eval: laser loop over the four logs, goals" PROPERTIES
+  LABELS integration TIMEOUT 600 SKIP_RETURN_CODE 77)
 
 # The report opened in headless Chromium (hidden case "[.browser]", integration): a quick
 # `marvel-eval all` over the rendered tour and one laser log, the DOM and a screenshot checked.

@@ -5,6 +5,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include <set>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "carmen_log.hpp"
 #include "laser_data_sets.hpp"
@@ -332,14 +334,13 @@ TEST_CASE("laser loop over aces: outcomes add up and the pose limits hold", "[.l
     CHECK(s.right_place_revisits == right_place_revisits);
     CHECK(s.right_place_recall >= s.revisit_recall);
     if (method == eval::LaserMethod::marvel) {
-      // The issue's bars on this log: no false positive and no wrong pose (met, with the
-      // location estimate's seeds and its gate); recall 82.1 % (goal 80 %), held with a margin
-      // as a floor against regression (the figure moves by a few points with small changes:
-      // one decision changes the map for all later ones); median pose error within 0.3 m and
-      // 3 deg (met).
+      // The goals on this log, all met: no false positive and no wrong pose (the location
+      // estimate's seeds and its gate); at least 80 % of the true revisits recognised (83.3 %
+      // with the 5 m window and the current place in the first round; 80.2-83.3 % over odometry
+      // noise seeds 1-3); median pose error within 0.3 m and 3 deg.
       CHECK(s.false_positives == 0);
       CHECK(s.wrong_poses == 0);
-      CHECK(s.revisit_recall >= 0.75);
+      CHECK(s.revisit_recall >= 0.80);
       CHECK(s.median_position_error_m <= 0.3);
       CHECK(s.median_heading_error_deg <= 3.0);
     }
@@ -422,5 +423,139 @@ TEST_CASE("place recognition: a pass that contradicts the prediction's gate is r
       CHECK(second->verdict == core::pipeline::PlaceVerdict::recognised);
       CHECK(second->place == first->place);
     }
+  }
+}
+
+namespace {
+
+std::vector<core::model::ModelPoint> as_model(const std::vector<core::features::DataPoint>& data) {
+  std::vector<core::model::ModelPoint> out;
+  for (const auto& p : data) out.push_back({.x_ft = p.x_ft, .y_ft = p.y_ft, .weight = 1.0});
+  return out;
+}
+
+}  // namespace
+
+// PlaceParams::best_of_agreeing: two models of one place (the same points) both pass and both
+// agree with their predictions: ambiguous without the option, the best-ranked one with it.
+TEST_CASE("place recognition: several passes agreeing with the prediction, the best decides",
+          "[eval][laser]") {
+  auto scans = eval::read_carmen_log(log_path("aces"));
+  if (!scans) FAIL(scans.error().describe());
+  const auto sets = eval::make_laser_data_sets(*scans, eval::LaserDataSetParams{});
+  REQUIRE(sets.size() > 3);
+  const auto& data = sets[2].points;
+  const auto model = as_model(data);
+  for (const bool best : {false, true}) {
+    auto arena = std::make_unique<core::CoreArena<core::profiles::thesis_288x227>>();
+    core::pipeline::PlaceParams params;
+    params.best_of_agreeing = best;
+    core::pipeline::PlaceRecogniser places(*arena, params);
+    auto a = places.database().add("a", 1.0, model, 1);
+    auto b = places.database().add("b", 1.0, model, 1);
+    REQUIRE(a.has_value());
+    REQUIRE(b.has_value());
+    const std::array<core::pipeline::PlaceSeed, 2> seeds{
+        core::pipeline::PlaceSeed{.place = *a, .align = false},
+        core::pipeline::PlaceSeed{.place = *b, .align = false}};
+    auto d = places.process(data, 2, seeds);
+    REQUIRE(d.has_value());
+    INFO("best_of_agreeing " << best);
+    CHECK(d->passed == 2);
+    if (best) {
+      CHECK(d->verdict == core::pipeline::PlaceVerdict::recognised);
+      CHECK(d->place == *a);  // a tie in both fractions: the lower index ranks first
+    } else {
+      CHECK(d->verdict == core::pipeline::PlaceVerdict::ambiguous);
+    }
+    // A prediction 10 ft off for one of them: only one agrees, which decides either way (lost:
+    // both are tried).
+    places.set_current_place(std::nullopt);
+    const std::array<core::pipeline::PlaceSeed, 2> one{
+        core::pipeline::PlaceSeed{.place = *a, .model_to_data = {10.0, 0.0, 0.0}, .align = false},
+        core::pipeline::PlaceSeed{.place = *b, .align = false}};
+    auto e = places.process(data, 3, one);
+    REQUIRE(e.has_value());
+    CHECK(e->verdict == core::pipeline::PlaceVerdict::recognised);
+    CHECK(e->place == *b);
+  }
+}
+
+// PlaceParams::widen_after_near_miss: the current place holds only part of the data (a near
+// miss), another model outside its neighbourhood all of it: the search ends ambiguous in the
+// neighbourhood without the option, and goes on to recognise the other model with it.
+TEST_CASE("place recognition: a near miss in the neighbourhood widens the search",
+          "[eval][laser]") {
+  auto scans = eval::read_carmen_log(log_path("aces"));
+  if (!scans) FAIL(scans.error().describe());
+  const auto sets = eval::make_laser_data_sets(*scans, eval::LaserDataSetParams{});
+  REQUIRE(sets.size() > 3);
+  const auto& data = sets[2].points;
+  // The part: the data without the points of largest x, cut so that the data fraction falls
+  // just below the 0.8 threshold (found by trying cuts; the test needs one near miss).
+  std::vector<core::features::DataPoint> sorted = data;
+  std::sort(sorted.begin(), sorted.end(),
+            [](const auto& p, const auto& q) { return p.x_ft < q.x_ft; });
+  bool found = false;
+  for (double keep = 0.80; keep >= 0.70 && !found; keep -= 0.01) {
+    const std::vector<core::features::DataPoint> part(
+        sorted.begin(),
+        sorted.begin() + static_cast<std::ptrdiff_t>(keep * static_cast<double>(sorted.size())));
+    for (const bool widen : {false, true}) {
+      auto arena = std::make_unique<core::CoreArena<core::profiles::thesis_288x227>>();
+      core::pipeline::PlaceParams params;
+      params.widen_after_near_miss = widen;
+      core::pipeline::PlaceRecogniser places(*arena, params);
+      auto near = places.database().add("part", 1.0, as_model(part), 1);
+      auto whole = places.database().add("whole", 1.0, as_model(data), 1);
+      REQUIRE(near.has_value());
+      REQUIRE(whole.has_value());
+      places.set_current_place(*near);
+      auto d = places.process(data, 2);
+      REQUIRE(d.has_value());
+      if (!widen) {
+        // Only the part was tried; go on when this cut is not a single near miss.
+        if (d->passed != 0 || d->near_misses != 1) break;
+        found = true;
+        INFO("kept " << keep);
+        CHECK(d->verdict == core::pipeline::PlaceVerdict::ambiguous);
+        CHECK_FALSE(d->widened);
+        CHECK(d->candidates == 1);
+      } else {
+        INFO("kept " << keep);
+        CHECK(d->widened);
+        CHECK(d->verdict == core::pipeline::PlaceVerdict::recognised);
+        CHECK(d->place == *whole);
+      }
+    }
+  }
+  CHECK(found);
+}
+
+// The goals on every log (MARVEL method, the default parameters): no false positive, no wrong
+// pose, at least 80 % of the true revisits recognised, median pose error within 0.3 m and
+// 3 deg (laser_bars_met's definitions, checked here one by one).
+TEST_CASE("laser loop over the four logs: the goals hold on each", "[.laser-all]") {
+  const eval::LaserDataSetParams p;
+  const eval::LaserScoring sc;
+  for (const char* name : {"intel", "aces", "csail", "freiburg-079"}) {
+    auto scans = eval::read_carmen_log(log_path(name));
+    if (!scans) FAIL(scans.error().describe());
+    const auto sets = eval::make_laser_data_sets(*scans, p);
+    const auto run = eval::run_laser_log(name, sets, eval::LaserMethod::marvel, sc, p.grid_size_ft);
+    if (!run) FAIL(run.error());
+    const auto& s = run->summary;
+    std::printf(
+        "[laser] %s: %zu true revisits, correct %zu, FP %zu, wrong pose %zu, recall %.1f%%, "
+        "median %.2f m %.1f deg\n",
+        name, s.true_revisits, s.correct_recognitions, s.false_positives, s.wrong_poses,
+        100.0 * s.revisit_recall, s.median_position_error_m, s.median_heading_error_deg);
+    INFO(name);
+    CHECK(s.true_revisits > 0);
+    CHECK(s.false_positives == 0);
+    CHECK(s.wrong_poses == 0);
+    CHECK(s.revisit_recall >= 0.80);
+    CHECK(s.median_position_error_m <= 0.3);
+    CHECK(s.median_heading_error_deg <= 3.0);
   }
 }

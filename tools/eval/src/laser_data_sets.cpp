@@ -68,6 +68,8 @@ std::vector<LaserDataSet> make_laser_data_sets(const std::vector<LaserScan>& sca
     d.last_scan = hi;
     struct Hits {
       std::uint32_t n = 0;
+      std::uint32_t scans = 0;
+      std::size_t last_scan = static_cast<std::size_t>(-1);
       double sum_x = 0.0;
       double sum_y = 0.0;
     };
@@ -84,13 +86,17 @@ std::vector<LaserDataSet> make_laser_data_sets(const std::vector<LaserScan>& sca
         Hits& h = hits[{static_cast<long>(std::floor(q.x_ft / g)),
                         static_cast<long>(std::floor(q.y_ft / g))}];
         ++h.n;
+        if (h.last_scan != k) {
+          h.last_scan = k;
+          ++h.scans;
+        }
         h.sum_x += q.x_ft;
         h.sum_y += q.y_ft;
       }
     }
     std::vector<std::pair<std::pair<long, long>, Hits>> cells;
     for (const auto& [cell, h] : hits) {
-      if (h.n >= p.min_hits) cells.emplace_back(cell, h);
+      if (h.n >= p.min_hits && h.scans >= p.min_scans) cells.emplace_back(cell, h);
     }
     d.occupied = static_cast<std::uint32_t>(cells.size());
     std::stable_sort(cells.begin(), cells.end(),

@@ -26,14 +26,20 @@ struct LaserDataSetParams {
   /// Scans whose path position lies within this distance before or after the data set's pose
   /// are merged into it (the laser sees 180 deg; the stereo turntable saw 360 deg).
   /// 3.5 m (was 1 m): more of the room's outline per data set, fewer look-alike corridor
-  /// pieces (measured on the four logs, see docs/recognition.md).
-  double window_m = 3.5;
+  /// pieces. 5 m (was 3.5 m): the laser sees only the half plane ahead, so it takes about this
+  /// much path for a data set to hold the surroundings a turntable saw from one stop; the
+  /// consecutive data sets of a corridor then share enough of it for the recognition test at
+  /// the right pose (the misses at 3.5 m were mostly single near misses at the right pose, data
+  /// fraction 0.75-0.8). Measured on the four logs (docs/recognition.md).
+  double window_m = 5.0;
   double min_range_m = 0.05;  ///< Shorter returns are dropped.
   /// Longer returns (and max-range "no return" values) are dropped. 20 m (was 8 m) keeps the
   /// far ends of corridors, which tell one stretch of corridor from the next.
   double max_range_m = 20.0;
   std::uint32_t beam_stride = 1;  ///< Every beam_stride-th beam is used.
   std::uint32_t min_hits = 3;     ///< A square needs this many endpoints to count as occupied.
+  /// ... from at least this many distinct scans (1: any; 2 measured: no better on the four logs).
+  std::uint32_t min_scans = 1;
   /// Thinning: at most this many squares are kept, those with the most endpoints (ties by
   /// square index), so a data set is the size of a stereo one.
   std::size_t max_points = 300;

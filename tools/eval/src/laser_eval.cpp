@@ -142,6 +142,8 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
     params.identity_seed = true;
   }
   params.lost_after_ambiguous = loop.lost_after_ambiguous;
+  params.widen_after_near_miss = loop.widen_after_near_miss;
+  params.best_of_agreeing = loop.best_of_agreeing;
   core::pipeline::PlaceRecogniser places(*arena, params);
 
   LaserRun run;
@@ -395,6 +397,26 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
         pd.verdict == core::pipeline::PlaceVerdict::new_place) {
       ld.data_fraction = pd.closest_data_fraction;
       ld.model_fraction = pd.closest_model_fraction;
+    }
+    if (pd.verdict != core::pipeline::PlaceVerdict::recognised &&
+        pd.closest != core::model::kNoModel && models.count(pd.closest)) {
+      ld.closest = pd.closest;
+      ld.closest_overlap = overlap.count(pd.closest) ? overlap[pd.closest].data : 0.0;
+      const core::PoseDifference e = core::pose_difference(
+          pd.closest_pose, true_transform(d.pose, models.at(pd.closest).frame));
+      ld.closest_error_m = e.distance_ft * kMPerFt;
+      ld.closest_error_deg = e.angle_rad * 180.0 / std::numbers::pi;
+      if (frame_estimate.count(pd.closest)) {
+        const core::PoseDifference pe = core::pose_difference(
+            pd.closest_pose, core::compose(core::inverse(frame_estimate[pd.closest]), estimate));
+        ld.closest_prior_m = pe.distance_ft * kMPerFt;
+        ld.closest_prior_deg = pe.angle_rad * 180.0 / std::numbers::pi;
+        if (loop.gate_sigmas > 0.0) {
+          const Gate g = gate_of(pd.closest);
+          ld.gate_m = g.ft * kMPerFt;
+          ld.gate_deg = g.rad * 180.0 / std::numbers::pi;
+        }
+      }
     }
     switch (pd.verdict) {
       case core::pipeline::PlaceVerdict::recognised: {

@@ -59,6 +59,15 @@ struct LaserLoopParams {
   /// set's where both have one) instead of recognition::combine_data_sets' square centres: for
   /// data points at their endpoints' mean (LaserDataSetParams::endpoint_mean).
   bool combine_keeps_positions = false;
+  /// PlaceParams::widen_after_near_miss: a first round (the current place and its neighbours)
+  /// with only near misses goes on to every model (Ch. 6: every model is tried when none
+  /// passes). The misses were mostly such single near misses at the right pose in a model of
+  /// the current neighbourhood while another model of the same place, outside it, passes
+  /// (docs/recognition.md).
+  bool widen_after_near_miss = true;
+  /// PlaceParams::best_of_agreeing: several passes that all agree with the location estimate
+  /// (two models of one place, the second made after an earlier miss) are decided for the best.
+  bool best_of_agreeing = true;
   /// Whether an ambiguous decision leaves the recogniser lost (every model tried next).
   bool lost_after_ambiguous = true;
   /// When lost, the current place is the model whose frame (placed where the estimate was when
@@ -115,7 +124,8 @@ struct LaserDecision {
   /// the robot's pose in that model (distance, heading difference).
   double prior_distance_m = 0.0;
   double prior_heading_deg = 0.0;
-  /// Recognised, with the gate on: the gate's limits for that model.
+  /// With the gate on: the gate's limits for the recognised model (not recognised: for the
+  /// closest candidate).
   double gate_m = 0.0;
   double gate_deg = 0.0;
   double data_fraction = 0.0;
@@ -125,6 +135,14 @@ struct LaserDecision {
   std::uint32_t refused = 0;      ///< Passes refused by the location estimate's gate.
   std::uint32_t near_misses = 0;  ///< Candidates that nearly passed (6.1, 10.2).
   bool combined = false;          ///< Recognised as one with a second data set (10.2).
+  /// Not recognised: the candidate that came closest to passing (PlaceDecision::closest), its
+  /// pose error against the truth and its distance from the location estimate's prediction.
+  std::uint32_t closest = 0;
+  double closest_overlap = 0.0;
+  double closest_error_m = 0.0;
+  double closest_error_deg = 0.0;
+  double closest_prior_m = 0.0;
+  double closest_prior_deg = 0.0;
 };
 
 struct LaserRunSummary {

@@ -146,8 +146,20 @@ void add_laser_sections(HtmlReport& report, const std::vector<LaserLogResult>& l
                             fixed(LaserLoopParams{}.gate_floor_deg, 0) +
                             " deg) is refused: a look-alike place. "
                       : std::string()) +
-      "An ambiguous data set is combined with the next one by the odometry (10.2) and the two "
-      "are recognised as one; the ambiguous data set itself stays counted as ambiguous.");
+      std::string(LaserLoopParams{}.widen_after_near_miss
+                      ? "A first round (the current place and its neighbours) that only nearly "
+                        "passes goes on to every model, as one that fails does. "
+                      : std::string()) +
+      std::string(LaserLoopParams{}.best_of_agreeing
+                      ? "Several passing models that all agree with the prediction (one place "
+                        "modelled twice) are decided for the best of them. "
+                      : std::string()) +
+      std::string(LaserLoopParams{}.combine_ambiguous
+                      ? "An ambiguous data set is combined with the next one by the odometry "
+                        "(10.2) and the two are recognised as one; the ambiguous data set itself "
+                        "stays counted as ambiguous."
+                      : "An ambiguous data set changes nothing (it is not combined with the "
+                        "next one: measured no better on these logs)."));
   report.paragraph(
       "Scoring uses the logs' corrected poses as truth. The overlap of a data set with a model is "
       "the "

@@ -56,7 +56,8 @@ void print_summary(const std::string& name, const LaserRunSummary& s) {
 /// Runs the laser part; fills `logs` and the JSON lines. False (with a message) on bad input.
 bool run_laser(const fs::path& dir, const fs::path& csv_dir, const std::vector<std::string>& names,
                const LaserDataSetParams& params, const LaserScoring& scoring,
-               std::vector<LaserLogResult>& logs, std::vector<std::string>& json) {
+               const LaserLoopParams& loop, std::vector<LaserLogResult>& logs,
+               std::vector<std::string>& json) {
   for (const std::string& name : names) {
     const fs::path file = dir / (name + "-corrected.log.gz");
     auto scans = read_carmen_log(file.string());
@@ -68,7 +69,7 @@ bool run_laser(const fs::path& dir, const fs::path& csv_dir, const std::vector<s
     r.log = name;
     r.sets = make_laser_data_sets(*scans, params);
     for (LaserMethod m : {LaserMethod::marvel, LaserMethod::baseline}) {
-      auto run = run_laser_log(name, r.sets, m, scoring, params.grid_size_ft);
+      auto run = run_laser_log(name, r.sets, m, scoring, params.grid_size_ft, loop);
       if (!run) {
         std::cerr << "marvel-eval: " << run.error() << '\n';
         return false;
@@ -78,9 +79,12 @@ bool run_laser(const fs::path& dir, const fs::path& csv_dir, const std::vector<s
     if (!csv_dir.empty()) {
       for (const LaserRun* run : {&r.marvel, &r.baseline}) {
         std::ofstream csv(csv_dir / (name + (run == &r.marvel ? "-marvel" : "-baseline") + ".csv"));
-        csv << "data_set,x_m,y_m,theta_rad,points,verdict,outcome,place,best_overlap,chosen_"
-               "overlap,"
-               "data_fraction,model_fraction,position_error_m,heading_error_deg,candidates\n";
+        csv << "data_set,x_m,y_m,theta_rad,points,verdict,outcome,place,best_overlap,"
+               "chosen_overlap,data_fraction,model_fraction,position_error_m,heading_error_deg,"
+               "candidates,true_revisit,revisit_at_test_radius,passed,near_misses,refused,"
+               "combined,prior_distance_m,prior_heading_deg,gate_m,gate_deg,closest,"
+               "closest_overlap,closest_error_m,closest_error_deg,closest_prior_m,"
+               "closest_prior_deg\n";
         for (const LaserDecision& d : run->decisions) {
           const LaserDataSet& set = r.sets[d.data_set];
           csv << d.data_set << ',' << set.pose.x_m << ',' << set.pose.y_m << ','
@@ -88,7 +92,12 @@ bool run_laser(const fs::path& dir, const fs::path& csv_dir, const std::vector<s
               << marvel::core::pipeline::to_string(d.verdict) << ',' << to_string(d.outcome) << ','
               << d.place << ',' << d.best_overlap << ',' << d.chosen_overlap << ','
               << d.data_fraction << ',' << d.model_fraction << ',' << d.position_error_m << ','
-              << d.heading_error_deg << ',' << d.candidates << '\n';
+              << d.heading_error_deg << ',' << d.candidates << ',' << d.true_revisit << ','
+              << d.revisit_at_test_radius << ',' << d.passed << ',' << d.near_misses << ','
+              << d.refused << ',' << d.combined << ',' << d.prior_distance_m << ','
+              << d.prior_heading_deg << ',' << d.gate_m << ',' << d.gate_deg << ',' << d.closest
+              << ',' << d.closest_overlap << ',' << d.closest_error_m << ',' << d.closest_error_deg
+              << ',' << d.closest_prior_m << ',' << d.closest_prior_deg << '\n';
         }
       }
     }
@@ -154,6 +163,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> names = kLogs;
   LaserDataSetParams laser_params;
   LaserScoring scoring;
+  LaserLoopParams loop;
 
   auto* laser = app.add_subcommand("laser", "The online loop over the real laser logs");
   SimProtocolOptions sim_options;
@@ -173,6 +183,23 @@ int main(int argc, char** argv) {
     sub->add_option("--spacing", laser_params.spacing_m, "Path between data sets, m");
     sub->add_option("--window", laser_params.window_m, "Path merged into a data set, m");
     sub->add_option("--max-points", laser_params.max_points, "Thinning: squares per data set");
+    sub->add_option("--max-range", laser_params.max_range_m, "Longest return kept, m");
+    sub->add_option("--min-hits", laser_params.min_hits, "Endpoints for an occupied square");
+    sub->add_option("--min-scans", laser_params.min_scans,
+                    "Distinct scans an occupied square's endpoints must come from");
+    sub->add_option("--beam-stride", laser_params.beam_stride, "Every n-th beam is used");
+    sub->add_option("--endpoint-mean", laser_params.endpoint_mean,
+                    "A point at its endpoints' mean (1) or its square's centre (0)");
+    sub->add_option("--gate-sigmas", loop.gate_sigmas, "Location estimate gate, sigmas (0: off)");
+    sub->add_option("--lost-after-ambiguous", loop.lost_after_ambiguous,
+                    "An ambiguous decision leaves the recogniser lost (every model tried next)");
+    sub->add_option("--widen-after-near-miss", loop.widen_after_near_miss,
+                    "A first round with only near misses goes on to every model (1/0)");
+    sub->add_option("--best-of-agreeing", loop.best_of_agreeing,
+                    "Several passes agreeing with the location estimate: the best decides (1/0)");
+    sub->add_option("--noise-seed", loop.noise_seed, "Seed of the simulated odometry noise");
+    sub->add_option("--combine", loop.combine_ambiguous,
+                    "Combine an ambiguous data set with the next one (10.2)");
     sub->add_option("--grid", laser_params.grid_size_ft, "Grid square, ft")
         ->check(CLI::Range(0.25, 5.0));
     sub->add_option("--wrong-pose-m", scoring.wrong_pose_position_m,
@@ -213,7 +240,7 @@ int main(int argc, char** argv) {
   }
   std::vector<LaserLogResult> logs;
   if (laser->parsed() || all->parsed()) {
-    if (!run_laser(logs_dir, out_dir, names, laser_params, scoring, logs, json)) return 1;
+    if (!run_laser(logs_dir, out_dir, names, laser_params, scoring, loop, logs, json)) return 1;
   }
   // The goals first, then each part's sections.
   HtmlReport report("MARVEL evaluation (thesis Chapter 8)");

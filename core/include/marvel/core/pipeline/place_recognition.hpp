@@ -31,6 +31,10 @@ struct PlaceParams {
   /// Ch. 6: the candidates are the current place and its neighbours in the map. When none of
   /// them passes, every other model is tried before the data set is declared a new place.
   bool widen_when_unrecognised = true;
+  /// Ch. 6 read literally: "none passes" includes a first round that only nearly passed (10.2's
+  /// near misses): every other model is tried then too, and a pass there decides. False: a near
+  /// miss among the current place and its neighbours ends the search as ambiguous.
+  bool widen_after_near_miss = false;
   /// Whether ambiguous data (10.2) leaves the robot lost (the next data set tests every model).
   bool lost_after_ambiguous = true;
   /// Also refine from the identity transform (data and model frames assumed to coincide). With
@@ -40,6 +44,11 @@ struct PlaceParams {
   /// these limits of the caller's seed for that model (the location estimate, 10.1).
   double prior_gate_ft = 3.0;
   double prior_gate_rad = 0.1745;  ///< 10 deg.
+  /// When several passing contenders agree with their seeds (within the prior gate), they are
+  /// one place modelled twice (a model made after an earlier miss): decided for the best of
+  /// them (most model weight matched, then most data; 5.3's choice of the best match). False:
+  /// only a single agreeing contender decides.
+  bool best_of_agreeing = false;
 };
 
 /// A caller's prediction for one model (e.g. the location estimate's prediction of the robot's
@@ -78,7 +87,8 @@ struct PlaceDecision {
   double data_fraction = 0.0;      ///< Of the chosen (or best) candidate.
   double model_fraction = 0.0;
   std::uint32_t candidates = 0;  ///< Models tested, over both rounds.
-  std::uint32_t refused = 0;     ///< Passes refused by their seed's gate (PlaceSeed::gate_ft).
+  std::uint32_t refused = 0;     ///< Passes refused by their seed's gate (PlaceSeed::gate_ft),
+                                 ///< in the last round.
   std::uint32_t passed = 0;
   std::uint32_t near_misses = 0;
   bool widened = false;  ///< The second round (every model) ran.
@@ -90,6 +100,7 @@ struct PlaceDecision {
   model::ModelId closest = model::kNoModel;
   double closest_data_fraction = 0.0;
   double closest_model_fraction = 0.0;
+  recognition::Transform2 closest_pose{};  ///< Its robot pose in that model's frame.
 };
 
 /// Where a step failed: the step and the core error (with the recognition detail when any).
