@@ -95,12 +95,18 @@ struct CoarseGrid {
   [[nodiscard]] bool near(int x, int y, float d, float tol) const noexcept {
     const int cx = x / kCoarseCellPx;
     const int cy = y / kCoarseCellPx;
+    const auto in_cell = [&](int gx, int gy) {
+      const CoarseCell& c = cells[static_cast<std::size_t>(gy * columns + gx)];
+      for (std::uint32_t k = 0; k < c.clusters; ++k) {
+        if (d >= c.cluster_min[k] - tol && d <= c.cluster_max[k] + tol) return true;
+      }
+      return false;
+    };
+    // The point's own cell first (where a supporting match most often lies), then the others.
+    if (in_cell(cx, cy)) return true;
     for (int gy = std::max(cy - 1, 0); gy <= std::min(cy + 1, rows - 1); ++gy) {
       for (int gx = std::max(cx - 1, 0); gx <= std::min(cx + 1, columns - 1); ++gx) {
-        const CoarseCell& c = cells[static_cast<std::size_t>(gy * columns + gx)];
-        for (std::uint32_t k = 0; k < c.clusters; ++k) {
-          if (d >= c.cluster_min[k] - tol && d <= c.cluster_max[k] + tol) return true;
-        }
+        if ((gx != cx || gy != cy) && in_cell(gx, gy)) return true;
       }
     }
     return false;
