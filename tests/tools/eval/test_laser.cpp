@@ -335,9 +335,10 @@ TEST_CASE("laser loop over aces: outcomes add up and the pose limits hold", "[.l
     CHECK(s.right_place_recall >= s.revisit_recall);
     if (method == eval::LaserMethod::marvel) {
       // The goals on this log, all met: no false positive and no wrong pose (the location
-      // estimate's seeds and its gate); at least 80 % of the true revisits recognised (83.3 %
-      // with the 5 m window and the current place in the first round; 80.2-83.3 % over odometry
-      // noise seeds 1-3); median pose error within 0.3 m and 3 deg.
+      // estimate's seeds and its gate); at least 80 % of the true revisits recognised (84.5 %
+      // with the 5 m window, the current place in the first round and the 12 m reach of the
+      // prediction; 81.4-84.5 % over odometry noise seeds 1-3); median pose error within 0.3 m and
+      // 3 deg.
       CHECK(s.false_positives == 0);
       CHECK(s.wrong_poses == 0);
       CHECK(s.revisit_recall >= 0.80);

@@ -74,7 +74,11 @@ struct LaserLoopParams {
   /// the model was created, re-anchored at each recognition) lies nearest the estimate, within
   /// locate_radius_m: its map neighbours are tried first (Ch. 6).
   bool locate_when_lost = true;
-  double locate_radius_m = 8.0;
+  /// Also the reach of the prediction as an initial alignment (the seeds below). 12 m (was
+  /// 8 m): with the 5 m window and 20 m returns a data set overlaps models whose frames lie
+  /// farther than 8 m away, and several false negatives were such a model, never given the
+  /// prediction, while a weaker model of the place came closest (docs/recognition.md).
+  double locate_radius_m = 12.0;
   /// The location estimate as a gate (PlaceSeed::gate_ft): a pass in a model whose pose lies
   /// farther from the estimate's prediction in that model than gate_sigmas standard deviations
   /// of the odometry noise accumulated since the robot was last placed in that model (the

@@ -197,6 +197,9 @@ int main(int argc, char** argv) {
                     "A first round with only near misses goes on to every model (1/0)");
     sub->add_option("--best-of-agreeing", loop.best_of_agreeing,
                     "Several passes agreeing with the location estimate: the best decides (1/0)");
+    sub->add_option("--locate-radius", loop.locate_radius_m,
+                    "Models whose frame lies this near the estimate get its prediction as an "
+                    "initial alignment, m");
     sub->add_option("--noise-seed", loop.noise_seed, "Seed of the simulated odometry noise");
     sub->add_option("--combine", loop.combine_ambiguous,
                     "Combine an ambiguous data set with the next one (10.2)");
