@@ -358,30 +358,105 @@ BuiltPlane build_plane(const ChannelContext& cx, std::span<const EdgePoint> pts,
     const std::uint64_t mask_hi =
         x_hi % 64 == 63 ? ~std::uint64_t{0} : (std::uint64_t{2} << (x_hi % 64)) - 1;
     const std::uint64_t mask_lo = ~std::uint64_t{0} << (x_lo % 64);
-    std::uint32_t count = 0;
-    for (int w = w_hi; w >= w_lo; --w) {
-      const std::uint64_t on = on_row ? on_bits[w] : 0;
-      const std::uint64_t near = near_bits[w];
-      std::uint64_t any = on | near;
-      if (w == w_hi) any &= mask_hi;
-      if (w == w_lo) any &= mask_lo;
-      while (any != 0) {
-        const int bit = 63 - std::countl_zero(any);
-        any &= ~(std::uint64_t{1} << bit);
-        static_assert(kPlaneOnEpipolar == 2 && kPlaneNearEpipolar == 1);
-        const auto flags =
-            static_cast<std::uint8_t>((((on >> bit) & 1u) << 1) | ((near >> bit) & 1u));
-        listed.at[count++] =
-            PlaneEntry{0.0f, static_cast<std::uint16_t>(base - (w * 64 + bit)), flags};
-      }
+    // The row's words (w_lo + j), the candidates masked to the column range.
+    constexpr int kRangeWords = static_cast<int>(kMaxDisparities) / 64 + 2;
+    const int nw = w_hi - w_lo + 1;
+    std::array<std::uint64_t, kRangeWords> any_w;  // words [0, nw) written below
+    std::array<std::uint64_t, kRangeWords> on_w;
+    std::array<std::uint64_t, kRangeWords> near_w;
+    for (int j = 0; j < nw; ++j) {
+      const int w = w_lo + j;
+      const auto uj = static_cast<std::size_t>(j);
+      on_w[uj] = on_row ? on_bits[w] : 0;
+      near_w[uj] = near_bits[w];
+      any_w[uj] = on_w[uj] | near_w[uj];
     }
-    // The candidates that fit the plane's capacity before thinning.
+    any_w[static_cast<std::size_t>(nw - 1)] &= mask_hi;
+    any_w[0] &= mask_lo;
+    static_assert(kPlaneOnEpipolar == 2 && kPlaneNearEpipolar == 1);
+    const auto entry = [&](int j, int bit) {
+      const auto uj = static_cast<std::size_t>(j);
+      const auto flags =
+          static_cast<std::uint8_t>((((on_w[uj] >> bit) & 1u) << 1) | ((near_w[uj] >> bit) & 1u));
+      return PlaneEntry{0.0f, static_cast<std::uint16_t>(base - ((w_lo + j) * 64 + bit)), flags};
+    };
+    std::uint32_t count = 0;
     const std::uint32_t room = cap - built.candidates;
-    built.dropped += count > room ? count - room : 0;
-    count = std::min(count, room);
-    built.candidates += count;
-    n += detail::thin_row(listed.at, count, cells + prev_begin, row_begin - prev_begin, cx.jump,
-                          cells + n);
+    if (room >= kMaxDisparities) {
+      // Thinning run by run straight from the bits (a row has at most kMaxDisparities
+      // candidates, so none is dropped): a run with one eligible cell (one cell, or one on the
+      // epipolar row) keeps it, as thin_row does whatever the previous row; any other run is
+      // listed and thinned alone, which gives thin_row's result for it (its search of the
+      // previous row's kept cells does not depend on the runs before).
+      int j = nw - 1;
+      std::uint64_t cur = any_w[static_cast<std::size_t>(j)];
+      while (true) {
+        while (cur == 0 && j > 0) cur = any_w[static_cast<std::size_t>(--j)];
+        if (cur == 0) break;
+        const int top = 63 - std::countl_zero(cur);
+        const std::uint64_t at_or_below =
+            top == 63 ? ~std::uint64_t{0} : (std::uint64_t{2} << top) - 1;
+        const std::uint64_t clear = ~cur & at_or_below;
+        const int bottom = clear != 0 ? 64 - std::countl_zero(clear) : 0;
+        const bool crosses =
+            bottom == 0 && j > 0 && (any_w[static_cast<std::size_t>(j - 1)] >> 63) != 0;
+        if (!crosses) {
+          const std::uint64_t run = at_or_below & (~std::uint64_t{0} << bottom);
+          const auto len = static_cast<std::uint32_t>(top - bottom + 1);
+          count += len;
+          const std::uint64_t on_run = on_w[static_cast<std::size_t>(j)] & run;
+          cur &= ~run;
+          if (len == 1) {
+            cells[n++] = entry(j, top);
+            continue;
+          }
+          if (on_run != 0 && (on_run & (on_run - 1)) == 0) {
+            cells[n++] = entry(j, std::countr_zero(on_run));
+            continue;
+          }
+          std::uint32_t k = 0;
+          for (int bit = top; bit >= bottom; --bit) listed.at[k++] = entry(j, bit);
+          n += detail::thin_row(listed.at, k, cells + prev_begin, row_begin - prev_begin, cx.jump,
+                                cells + n);
+          continue;
+        }
+        // A run across words: listed from bit `top` of word j down through the set bits below.
+        std::uint32_t k = 0;
+        int bit = top;
+        while (true) {
+          listed.at[k++] = entry(j, bit);
+          cur &= ~(std::uint64_t{1} << bit);
+          if (bit > 0) {
+            --bit;
+          } else {
+            if (j == 0) break;
+            --j;
+            cur = any_w[static_cast<std::size_t>(j)];
+            bit = 63;
+          }
+          if (((cur >> bit) & 1u) == 0) break;
+        }
+        count += k;
+        n += detail::thin_row(listed.at, k, cells + prev_begin, row_begin - prev_begin, cx.jump,
+                              cells + n);
+      }
+      built.candidates += count;
+    } else {
+      for (int j = nw - 1; j >= 0; --j) {
+        std::uint64_t any = any_w[static_cast<std::size_t>(j)];
+        while (any != 0) {
+          const int bit = 63 - std::countl_zero(any);
+          any &= ~(std::uint64_t{1} << bit);
+          listed.at[count++] = entry(j, bit);
+        }
+      }
+      // The candidates that fit the plane's capacity before thinning.
+      built.dropped += count > room ? count - room : 0;
+      count = std::min(count, room);
+      built.candidates += count;
+      n += detail::thin_row(listed.at, count, cells + prev_begin, row_begin - prev_begin, cx.jump,
+                            cells + n);
+    }
     // The precise values of the kept cells: the sub-pixel x of the first row of the band with
     // the crossing, in the order r + 0, -1, +1, -2, +2, ... (a near-only cell: some row other
     // than r has it).
