@@ -66,15 +66,13 @@ std::expected<bool, PlaceError> PlaceRecogniser::search(bool neighbourhood,
                                                         cr::DatabaseResult& result) noexcept {
   const std::span<const cm::ModelRecord> models = database_.models();
   FixedVector<cm::ModelId, 64> near;
-  if (neighbourhood && current_) {
-    // neighbours() clears its output first: the current place is added after it.
-    map_.neighbours(*current_, near);
-    near.push(*current_);
-  }
+  // The current place is tested by id, not kept in `near`: a place with a full list of
+  // neighbours still has itself among the candidates.
+  if (neighbourhood && current_) map_.neighbours(*current_, near);
   std::size_t n = 0;
   for (std::size_t slot = 0; slot < models.size() && slot < features_.size(); ++slot) {
     const cm::ModelRecord& rec = models[slot];
-    bool in_near = false;
+    bool in_near = current_.has_value() && rec.id == *current_;
     for (cm::ModelId id : near) in_near = in_near || id == rec.id;
     if (neighbourhood && !in_near) continue;
     PlaceFeatureCache& cache = features_[slot];

@@ -533,6 +533,38 @@ TEST_CASE("place recognition: a near miss in the neighbourhood widens the search
   CHECK(found);
 }
 
+// Ch. 6's first round is the current place and its neighbours: the current place stays a
+// candidate when its neighbour list is full (65 neighbours, 64 listed), and it is recognised in
+// the first round without widening the search to every model.
+TEST_CASE("place recognition: the current place is a first-round candidate beside 65 neighbours",
+          "[eval][laser]") {
+  auto scans = eval::read_carmen_log(log_path("aces"));
+  if (!scans) FAIL(scans.error().describe());
+  const auto sets = eval::make_laser_data_sets(*scans, eval::LaserDataSetParams{});
+  REQUIRE(sets.size() > 3);
+  const auto& data = sets[2].points;
+  auto arena = std::make_unique<core::CoreArena<core::profiles::thesis_288x227>>();
+  core::pipeline::PlaceRecogniser places(*arena, core::pipeline::PlaceParams{});
+  auto here = places.database().add("here", 1.0, as_model(data), 1);
+  REQUIRE(here.has_value());
+  for (int i = 0; i < 65; ++i) {
+    // Two points far from the data: a model that cannot pass.
+    const double at = 500.0 + 10.0 * i;
+    const std::vector<core::model::ModelPoint> elsewhere{
+        {.x_ft = at, .y_ft = at, .weight = 1.0}, {.x_ft = at + 3, .y_ft = at, .weight = 1.0}};
+    auto other = places.database().add("other", 1.0, elsewhere, 1);
+    REQUIRE(other.has_value());
+    REQUIRE(places.map().record_traversal(*here, *other, std::nullopt).has_value());
+  }
+  places.set_current_place(*here);
+  auto d = places.process(data, 2);
+  REQUIRE(d.has_value());
+  CHECK(d->verdict == core::pipeline::PlaceVerdict::recognised);
+  CHECK(d->place == *here);
+  CHECK_FALSE(d->widened);
+  CHECK(d->candidates == 65);  // the current place and the 64 neighbours the list holds
+}
+
 // The goals on every log (MARVEL method, the default parameters): no false positive, no wrong
 // pose, at least 80 % of the true revisits recognised, median pose error within 0.3 m and
 // 3 deg (laser_bars_met's definitions, checked here one by one).
