@@ -35,6 +35,8 @@ std::expected<MissionConfig, std::string> mission_config_for(const boards::Board
   c.data_set = *ds;
   // A robot turning in place measures each view's rotation (2.3.5) and closes the full turn.
   c.data_set.turn.measure = board.acquisition.mode == boards::AcquisitionMode::robot_turning;
+  // The parameters the thesis protocol was measured with for these data points.
+  c.places.recognition = core::pipeline::recognition_params_for(c.data_set.point_position);
   c.places.recognition.grid_size_ft = board.grid.size_ft;
   if (auto ok = cr::validate(c.places.recognition); !ok) {
     return std::unexpected("recognition parameters: " + std::string(ok.error().where) + ": " +

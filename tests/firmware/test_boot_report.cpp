@@ -11,6 +11,7 @@
 #include "firmware_cli.hpp"
 #include "marvel/boards/board_loader.hpp"
 #include "marvel/core/arena.hpp"
+#include "mission.hpp"
 #include "rig_figures.hpp"
 
 namespace fs = std::filesystem;
@@ -164,4 +165,24 @@ TEST_CASE("the command line in-process: version, schema, usage and config errors
   const std::string dir = kHostSim.string();
   CHECK(run({"--board", dir.c_str(), "--report"}, out, err) == marvel::firmware::kExitOk);
   CHECK(contains(out, "boot report"));
+}
+
+// The mission recognises with the parameters the thesis protocol was measured with for its data
+// points (core::pipeline::recognition_params_for), at the board's grid size.
+TEST_CASE("the mission's recognition parameters are the protocol's, at the board's grid",
+          "[firmware]") {
+  const auto board = marvel::boards::load_board(kHostSim);
+  REQUIRE(board.has_value());
+  const auto config = marvel::firmware::mission_config_for(*board);
+  REQUIRE(config.has_value());
+  const auto expected =
+      marvel::core::pipeline::recognition_params_for(config->data_set.point_position);
+  const auto& got = config->places.recognition;
+  CHECK(got.recognition_radius_squares == expected.recognition_radius_squares);
+  CHECK(got.variance_small_squares2 == expected.variance_small_squares2);
+  CHECK(got.variance_change_squares2 == expected.variance_change_squares2);
+  CHECK(got.grid_size_ft == board->grid.size_ft);
+  // Feature-mean points (the data sets' default) test matches within 0.8 squares.
+  CHECK(config->data_set.point_position == marvel::core::pipeline::PointPosition::feature_mean);
+  CHECK(got.recognition_radius_squares == Approx(0.8));
 }

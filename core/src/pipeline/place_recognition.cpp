@@ -55,6 +55,16 @@ std::string_view place_name(cm::ModelId id, std::array<char, 24>& buf) noexcept 
 
 }  // namespace
 
+recognition::RecognitionParams recognition_params_for(PointPosition position) noexcept {
+  recognition::RecognitionParams p;
+  if (position == PointPosition::feature_mean) {
+    p.variance_small_squares2 = 0.0;
+    p.variance_change_squares2 = 0.001;
+    p.recognition_radius_squares = 0.8;
+  }
+  return p;
+}
+
 void PlaceRecogniser::invalidate() noexcept {
   for (PlaceFeatureCache& f : features_) f.valid = false;
   current_.reset();

@@ -16,6 +16,7 @@
 #include "marvel/core/capacity.hpp"
 #include "marvel/core/model/transform.hpp"
 #include "marvel/core/pipeline/data_set_builder.hpp"
+#include "marvel/core/pipeline/place_recognition.hpp"
 #include "marvel/core/recognition/params.hpp"
 #include "marvel/core/recognition/recognise.hpp"
 #include "marvel/imageio/read.hpp"
@@ -426,11 +427,7 @@ CrateStudy crate_study(const SimProtocolOptions& options, const std::vector<SimV
 }  // namespace
 
 core::recognition::RecognitionParams sim_recognition_params() noexcept {
-  core::recognition::RecognitionParams p;
-  p.variance_small_squares2 = 0.0;
-  p.variance_change_squares2 = 0.001;
-  p.recognition_radius_squares = 0.8;
-  return p;
+  return core::pipeline::recognition_params_for(core::pipeline::PointPosition::feature_mean);
 }
 
 bool accepted(const Trial& trial, double min_model_fraction, double min_data_fraction) noexcept {

@@ -26,15 +26,11 @@ namespace marvel::eval {
 
 using core::recognition::Transform2;
 
-/// The thesis' recognition parameters except two that the thesis tied to data points at square
-/// centres, which the protocol's points are not (PointPosition::feature_mean): the
-/// refinement's stopping rule, delta_1 off and delta_2 = 0.001 squared squares, i.e. each
-/// radius iterated until S^2 has converged (the thesis' delta_1 = 1 ft^2 stops after one update
-/// per radius on these data sets); and the radius of the transform and recognition tests, 0.8
-/// squares instead of 1 (8.8: 1 ft "to match the spacing between the grid square centers";
-/// a feature's measured position varies by the stereo error, and 0.8 ft holds 98.8 % of the
-/// same-room matches within 1 ft at the true pose). The search radii stay 3, 2, 1. See
-/// docs/eval-protocol.md.
+/// The recognition parameters of the protocol's data points (PointPosition::feature_mean), the
+/// firmware's too: core::pipeline::recognition_params_for. The thesis' except the refinement's
+/// stopping rule (delta_1 off, delta_2 = 0.001 squared squares) and the radius of the transform
+/// and recognition tests, 0.8 squares instead of 1 (0.8 ft holds 98.8 % of the same-room
+/// matches within 1 ft at the true pose). See docs/eval-protocol.md.
 [[nodiscard]] core::recognition::RecognitionParams sim_recognition_params() noexcept;
 
 struct SimProtocolOptions {

@@ -16,6 +16,7 @@
 #include "marvel/core/model/database.hpp"
 #include "marvel/core/model/topological_map.hpp"
 #include "marvel/core/model/update.hpp"
+#include "marvel/core/pipeline/data_set_builder.hpp"
 #include "marvel/core/pipeline/place_workspace.hpp"
 #include "marvel/core/recognition/database.hpp"
 #include "marvel/core/recognition/params.hpp"
@@ -50,6 +51,18 @@ struct PlaceParams {
   /// only a single agreeing contender decides.
   bool best_of_agreeing = false;
 };
+
+/// Recognition parameters for data sets whose points lie where `position` puts them (4.3). For
+/// square centres, the thesis' (8.8). For feature means (DataSetParams' default), two that the
+/// thesis tied to square centres change: the refinement's stopping rule (delta_1 off, delta_2 =
+/// 0.001 squared squares: each search radius iterated until S^2 has converged; the thesis'
+/// delta_1 = 1 ft^2 stops after one update per radius on such data sets) and the radius of the
+/// transform and recognition tests, 0.8 squares instead of 1 (8.8: 1 ft "to match the spacing
+/// between the grid square centers"; a feature's measured position varies only by the stereo
+/// error). The search radii stay 3, 2, 1. Measured on the thesis protocol in
+/// docs/eval-protocol.md; the firmware and the evaluation both take them from here.
+[[nodiscard]] recognition::RecognitionParams recognition_params_for(
+    PointPosition position) noexcept;
 
 /// A caller's prediction for one model (e.g. the location estimate's prediction of the robot's
 /// pose in that model, 10.1): refined as an initial alignment after that model's line-based
