@@ -78,11 +78,15 @@ function(marvel_hil_vm_test name)
   endforeach()
   add_test(NAME "hil: ${name}" COMMAND ${command})
   # Boot and shutdown on top of the test's own limit; run-vm.sh kills qemu before this.
+  # One VM at a time, and it counts as two processors: the emulated machine's frame, CAN and
+  # step timing is real time: with the host's cores busy, the bench's cameras were starved of
+  # frames (a capture timeout in acquire-can).
   math(EXPR ctest_timeout "${ARG_TIMEOUT} + 150")
   set_tests_properties("hil: ${name}" PROPERTIES
     LABELS hil FIXTURES_REQUIRED "hil_assets;${ARG_FIXTURES}" SKIP_RETURN_CODE 77
     TIMEOUT ${ctest_timeout}
-    RESOURCE_LOCK hil_vm)
+    RESOURCE_LOCK hil_vm
+    PROCESSORS 2)
 endfunction()
 
 marvel_hil_vm_test(kernel-drivers SCRIPT selftest.sh BINS marvel-hil-bench TIMEOUT 120)
