@@ -271,11 +271,17 @@ int symmetric_fir_two_rows_blocks(float* __restrict out0, float* __restrict out1
 /// y - t and hi[t] the row y + 1 + t (t = 0..radius, clamped to the image), row y is
 /// taps[0] * lo[0] + sum_t taps[t] * (lo[t] + hi[t - 1]) and row y + 1 is
 /// taps[0] * hi[0] + sum_t taps[t] * (lo[t - 1] + hi[t]): each input row is loaded once per
-/// tap for both sums, each sum formed in symmetric_fir's order (the same bytes). Blocks of two
-/// vectors, then one, then single pixels.
+/// tap for both sums, each sum formed in symmetric_fir's order (the same bytes). Blocks of three
+/// vectors (six sums in flight; AVX-512 only, which has the registers), then two, then one,
+/// then single pixels.
 void symmetric_fir_two_rows(float* __restrict out0, float* __restrict out1, const float* const* lo,
                             const float* const* hi, const GaussKernel& k, int n) noexcept {
+#if defined(MARVEL_EDGES_AVX512)
+  int x = symmetric_fir_two_rows_blocks<3>(out0, out1, lo, hi, k, 0, n);  // 32 registers
+  x = symmetric_fir_two_rows_blocks<2>(out0, out1, lo, hi, k, x, n);
+#else
   int x = symmetric_fir_two_rows_blocks<2>(out0, out1, lo, hi, k, 0, n);
+#endif
   x = symmetric_fir_two_rows_blocks<1>(out0, out1, lo, hi, k, x, n);
   for (; x < n; ++x) {
     float pl = lo[0][x], ph = hi[0][x];
