@@ -244,21 +244,28 @@ float max_deviation(const PlaneCell* c, std::uint32_t a, std::uint32_t b,
   const float dx = static_cast<float>(b - a);
   const float dy = c[b].disparity - c[a].disparity;
   const float norm = std::sqrt(dx * dx + dy * dy);
-  float best = 0.0f;
-  // The quotient only for a numerator above the best one so far: a smaller or equal numerator
-  // cannot give a larger (rounded) quotient, so the result is the same as dividing every one.
-  float best_raw = 0.0f;
-  at = a;
   const float d0 = c[a].disparity;
+  const auto raw_at = [&](std::uint32_t q) {
+    return std::fabs(dy * static_cast<float>(q - a) - dx * (c[q].disparity - d0));
+  };
+  // The largest numerator first (no branch per point), then the first point whose quotient
+  // equals the largest quotient: dividing by norm > 0 keeps the order of the numerators, so
+  // this is the point (and the value) of taking every quotient in turn and keeping the first
+  // largest. A numerator at least 1e-4 below the largest cannot round to the same quotient.
+  float best_raw = 0.0f;
   for (std::uint32_t q = a + 1; q < b; ++q) {
-    const float raw = std::fabs(dy * static_cast<float>(q - a) - dx * (c[q].disparity - d0));
-    if (raw > best_raw) {
-      best_raw = raw;
-      const float dev = raw / norm;
-      if (dev > best) {
-        best = dev;
-        at = q;
-      }
+    const float raw = raw_at(q);
+    best_raw = raw > best_raw ? raw : best_raw;
+  }
+  at = a;
+  const float best = best_raw / norm;
+  if (!(best > 0.0f)) return 0.0f;
+  const float near_best = best_raw * 0.9999f;
+  for (std::uint32_t q = a + 1; q < b; ++q) {
+    const float raw = raw_at(q);
+    if (raw >= near_best && raw / norm == best) {
+      at = q;
+      break;
     }
   }
   return best;
