@@ -3,8 +3,11 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -56,6 +59,70 @@ struct TurnTimes {
 double median_of(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
+}
+
+/// FNV-1a (64 bit) over the bytes of values, field by field (no struct padding).
+struct Fnv1a {
+  std::uint64_t h = 14695981039346656037ull;
+  void bytes(const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  }
+  template <typename T>
+  void add(const T& v) {
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));
+    bytes(b, sizeof(T));
+  }
+  void add(const core::features::RobotPoint& p) {
+    add(p.x_mm);
+    add(p.y_mm);
+    add(p.z_mm);
+  }
+};
+
+std::uint64_t fingerprint(std::span<const core::features::VerticalEdge> edges) {
+  Fnv1a f;
+  f.add(edges.size());
+  for (const core::features::VerticalEdge& e : edges) {
+    f.add(e.bottom);
+    f.add(e.top);
+    f.add(e.midpoint);
+    f.add(e.uncertainty.min);
+    f.add(e.uncertainty.max);
+    f.add(e.midpoint_disparity_px);
+    f.add(e.left_column_px);
+    f.add(e.length_mm);
+    f.add(e.tilt_deg);
+    f.add(e.support);
+    f.add(e.contour);
+    f.add(e.view);
+    f.add(e.sign);
+  }
+  return f.h;
+}
+
+std::uint64_t fingerprint(std::span<const core::features::DataPoint> points) {
+  Fnv1a f;
+  f.add(points.size());
+  for (const core::features::DataPoint& p : points) {
+    f.add(p.x_ft);
+    f.add(p.y_ft);
+    f.add(p.weight);
+  }
+  return f.h;
+}
+
+std::uint64_t fingerprint(std::span<const core::features::ImageEdge> edges) {
+  Fnv1a f;
+  f.add(edges.size());
+  for (const core::features::ImageEdge& e : edges) {
+    f.add(e.column_px);
+    f.add(e.sign);
+    f.add(e.length_px);
+    f.add(e.disparity_px);
+  }
+  return f.h;
 }
 
 }  // namespace
@@ -273,4 +340,102 @@ TEST_CASE("benchmark: one 8-view 288x227 data set from images to the floor grid"
   CHECK(total > 0.0);
   CHECK(a.features.data_set.size() > 0);
   CHECK(a.matches.dropped() == 0);
+}
+
+// Run alone with `bench_pipeline "[hash]"`: fingerprints (FNV-1a over the fields) of every
+// view's vertical edges, of the assembled edges and of the floor data set of the benchmark's
+// 8-view data set, and of the left-image edges of the 18-view robot-turning sequence, so that a
+// change meant to keep the output can be checked byte for byte; then the vertical-edge stage
+// alone, timed over many repetitions of the same 8 views' matches (thread CPU time, median).
+TEST_CASE("fingerprints of the vertical edges and the data set; vertical-edge stage time",
+          "[.hash]") {
+  const core::StereoRig rig = sim::world::thesis_rig();
+  auto scene = sim::world::load_scene(std::string(MARVEL_SOURCE_DIR) + "/sim/scenes/room914.toml");
+  REQUIRE(scene.has_value());
+  auto state = sim::world::scene_for_visit(*scene, 1);
+  REQUIRE(state.has_value());
+  const auto plan = sim::world::acquisition_plan(sim::world::AcquisitionMode::turntable, 8, 21u);
+  const auto rendered =
+      sim::world::render_visit(*state, rig, sim::world::RenderOptions{}, plan, 22u);
+  REQUIRE(rendered.has_value());
+  REQUIRE(rendered->size() == 8);
+  core::stereo::MatchParams mp;
+  mp.vertical_offset_px = static_cast<float>(rig.right_centre.y_px - rig.left_centre.y_px);
+  mp.centre_offset_x_px = static_cast<float>(rig.right_centre.x_px - rig.left_centre.x_px);
+  const core::stereo::EdgeParams ep;
+  const core::stereo::StereoMatcher matcher(ep, mp);
+  static Arena a;
+  const core::stereo::StereoWorkspaceView ws = a.stereo.view();
+
+  std::vector<std::vector<core::MatchedEdgel>> matches;
+  a.features.data_set_edges.clear();
+  for (std::size_t k = 0; k < rendered->size(); ++k) {
+    a.matches.clear();
+    REQUIRE(matcher.run((*rendered)[k].left.view(), (*rendered)[k].right.view(), ws, a.matches)
+                .has_value());
+    matches.emplace_back(a.matches.items().begin(), a.matches.items().end());
+    a.features.view_edges.clear();
+    const auto st = core::features::extract_vertical_edges(
+        a.matches.items(), rig, core::features::VerticalEdgeParams{},
+        a.features.vertical_edge_scratch(), a.features.view_edges);
+    REQUIRE(st.has_value());
+    std::printf("[hash] view %zu: %zu matched edgels, %zu vertical edges, %016llx\n", k,
+                a.matches.size(), a.features.view_edges.size(),
+                static_cast<unsigned long long>(fingerprint(a.features.view_edges.items())));
+    REQUIRE(core::features::add_view_to_data_set(
+                a.features.view_edges.items(), plan.views[k].reported_deg,
+                static_cast<std::uint16_t>(k), a.features.data_set_edges)
+                .has_value());
+  }
+  REQUIRE(core::features::build_floor_data_set(a.features.data_set_edges.items(),
+                                               core::features::FloorGridParams{},
+                                               a.features.grid_cells, a.features.data_set)
+              .has_value());
+  std::printf("[hash] data set: %zu edges %016llx, %zu data points %016llx\n",
+              a.features.data_set_edges.size(),
+              static_cast<unsigned long long>(fingerprint(a.features.data_set_edges.items())),
+              a.features.data_set.size(),
+              static_cast<unsigned long long>(fingerprint(a.features.data_set.items())));
+
+  const auto turn_plan =
+      sim::world::acquisition_plan(sim::world::AcquisitionMode::robot_turn, 18, 23u);
+  const auto turn_views =
+      sim::world::render_visit(*state, rig, sim::world::RenderOptions{}, turn_plan, 24u);
+  REQUIRE(turn_views.has_value());
+  const core::features::IntervalMatchParams turn;
+  Fnv1a image_edges;
+  std::size_t image_edge_count = 0;
+  for (const auto& v : *turn_views) {
+    a.matches.clear();
+    const auto ms = matcher.run(v.left.view(), v.right.view(), ws, a.matches);
+    REQUIRE(ms.has_value());
+    REQUIRE(core::features::build_turn_view(ws, ms->scales, rig, core::features::ImageEdgeParams{},
+                                            turn.profile, a.features.vertical_edge_scratch(),
+                                            a.features.current_image_edges,
+                                            a.features.current_profile)
+                .has_value());
+    image_edge_count += a.features.current_image_edges.size();
+    image_edges.add(fingerprint(a.features.current_image_edges.items()));
+  }
+  std::printf("[hash] robot turning: %zu left-image edges over %zu views %016llx\n",
+              image_edge_count, turn_views->size(), static_cast<unsigned long long>(image_edges.h));
+
+  // The vertical-edge stage alone: 8 views per data set, repeated.
+  const int reps = 41;
+  std::vector<double> per_set;
+  for (int r = 0; r < reps + 1; ++r) {
+    double ms_total = 0.0;
+    for (const auto& m : matches) {
+      a.features.view_edges.clear();
+      const double t0 = now_ms();
+      const auto st = core::features::extract_vertical_edges(
+          m, rig, core::features::VerticalEdgeParams{}, a.features.vertical_edge_scratch(),
+          a.features.view_edges);
+      ms_total += now_ms() - t0;
+      REQUIRE(st.has_value());
+    }
+    if (r > 0) per_set.push_back(ms_total);  // the first is a warm-up
+  }
+  std::printf("[hash] vertical-edge stage: %.3f ms per 8-view data set (median of %d, min %.3f)\n",
+              median_of(per_set), reps, *std::min_element(per_set.begin(), per_set.end()));
 }
