@@ -4,7 +4,11 @@
 // Environment: DIAG_VISITS=<n> (trials 1..n; 1, the default, is the pipeline test's set),
 // DIAG_TURN (per step figures of the steps not measured from edges), DIAG_NOEDGES (profiles
 // only), DIAG_BIN / DIAG_SPREAD / DIAG_BANDS / DIAG_NOSIGNS / DIAG_MINPTS / DIAG_MINCORR /
-// DIAG_RATIO (ProfileParams).
+// DIAG_RATIO (ProfileParams), DIAG_DUMP="<room> visit <n>" (that sequence's left images as
+// PGM files in the working directory), DIAG_WEAK=<contrast> (views with fewer significant
+// crossings than DIAG_WEAK_BELOW, default 100, also get the profile of the crossings above that
+// lower contrast; a step left unmeasured between two such views is matched on them, accepted
+// per DIAG_WEAK_CORR / DIAG_WEAK_RATIO / DIAG_WEAK_MINPTS; docs/pipeline-accuracy.md).
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -53,6 +57,8 @@ Workspace& workspace() {
 struct TurnView {
   std::vector<ImageEdge> edges;
   std::unique_ptr<ViewProfile> profile = std::make_unique<ViewProfile>();
+  /// DIAG_WEAK: the profile of the crossings above a lower contrast (null when not built).
+  std::unique_ptr<ViewProfile> weak;
 };
 
 /// An 18-view robot-turning sequence: views, and per step the true and odometry increments.
@@ -99,6 +105,19 @@ TurnSequence render_sequence(const std::string& room, int visit, const core::Ste
   t.name = room + " visit " + std::to_string(visit);
   for (std::size_t k = 0; k < rendered->size(); ++k) {
     const sim::world::RenderedView& v = (*rendered)[k];
+    if (const char* d = std::getenv("DIAG_DUMP"); d != nullptr && t.name == d) {
+      // The left image as an 8-bit PGM in the working directory, to look at.
+      std::string file = "turn-";
+      file.append(room).append("-").append(std::to_string(visit)).append("-");
+      file.append(std::to_string(k)).append(".pgm");
+      if (std::FILE* f = std::fopen(file.c_str(), "wb"); f != nullptr) {
+        std::fprintf(f, "P5\n%d %d\n255\n", v.left.width(), v.left.height());
+        for (int y = 0; y < v.left.height(); ++y) {
+          for (int x = 0; x < v.left.width(); ++x) std::fputc(v.left(x, y), f);
+        }
+        std::fclose(f);
+      }
+    }
     w.matches.clear();
     const auto ms = matcher.run(v.left.view(), v.right.view(), w.stereo, w.matches);
     REQUIRE(ms.has_value());
@@ -110,6 +129,28 @@ TurnSequence render_sequence(const std::string& room, int visit, const core::Ste
                 w.features.vertical_edge_scratch(), w.features.current_image_edges, *view.profile)
                 .has_value());
     view.edges.assign(w.features.current_image_edges.begin(), w.features.current_image_edges.end());
+    if (const char* c = std::getenv("DIAG_WEAK"); c != nullptr) {
+      const char* below = std::getenv("DIAG_WEAK_BELOW");
+      if (view.profile->points < static_cast<std::uint32_t>(below ? std::atoi(below) : 100)) {
+        core::stereo::EdgeParams weak;
+        weak.min_contrast = static_cast<float>(std::atof(c));
+        core::stereo::MatchParams m = matcher.match_params();
+        const core::stereo::StereoMatcher wm(weak, m);
+        w.matches.clear();
+        const auto ws = wm.run(v.left.view(), v.right.view(), w.stereo, w.matches);
+        REQUIRE(ws.has_value());
+        view.weak = std::make_unique<ViewProfile>();
+        REQUIRE(core::features::build_turn_view(w.stereo.view(), ws->scales, rig,
+                                                core::features::ImageEdgeParams{}, params.profile,
+                                                w.features.vertical_edge_scratch(),
+                                                w.features.current_image_edges, *view.weak)
+                    .has_value());
+        if (std::getenv("DIAG_TURN") != nullptr) {
+          std::printf("  %s view %zu weak crossings: %u -> %u\n", t.name.c_str(), k,
+                      view.profile->points, view.weak->points);
+        }
+      }
+    }
     t.views.push_back(std::move(view));
     if (k == 0) continue;
     t.truth.push_back(plan.views[k].true_deg - plan.views[k - 1].true_deg);
@@ -148,6 +189,8 @@ struct Outcome {
   std::size_t inconsistent = 0;  ///< Loop closures reported inconsistent.
 };
 
+IntervalMatchParams weak_params(const IntervalMatchParams& params);
+
 /// The 17 steps between successive views and the step from the last view back to the first
 /// (its odometry: the full turn minus the rotations so far), then the loop closure.
 void evaluate(const TurnSequence& t, const core::StereoRig& rig, const IntervalMatchParams& params,
@@ -165,13 +208,37 @@ void evaluate(const TurnSequence& t, const core::StereoRig& rig, const IntervalM
     const TurnView& a = t.views[s];
     const TurnView& b = t.views[(s + 1) % n];
     const double odometry = s + 1 < n ? t.odometry[s] : 360.0 - used_sum;
-    const ViewRotation r =
+    const ViewRotation r0 =
         s + 1 < n ? core::features::measure_view_rotation_or_odometry(
                         a.edges, b.edges, a.profile.get(), b.profile.get(), rig, odometry, params,
                         workspace().features.interval_match_scratch())
                   : core::features::measure_closing_rotation(
                         rotations, a.edges, b.edges, a.profile.get(), b.profile.get(), rig, params,
                         LoopClosureParams{}, workspace().features.interval_match_scratch());
+    ViewRotation r = r0;
+    if (!r.measured && a.weak && b.weak) {
+      // DIAG_WEAK: the weak crossings' profiles, with their own acceptance tests.
+      const IntervalMatchParams weak = weak_params(params);
+      const auto m =
+          core::features::measure_view_rotation_from_profiles(*a.weak, *b.weak, odometry, weak);
+      if (diag) {
+        IntervalMatchParams open = weak;
+        open.profile.min_overlap_points = 0.0;
+        open.profile.min_correlation = -1.0;
+        open.profile.max_runner_up_ratio = 1e9;
+        const auto raw =
+            core::features::measure_view_rotation_from_profiles(*a.weak, *b.weak, odometry, open);
+        if (raw) {
+          std::printf(
+              "  %s step %2zu weak profiles: overlap %.0f correlation %.3f runner-up "
+              "%.3f |error| %.3f%s\n",
+              t.name.c_str(), s, raw->overlap_points, raw->profile_correlation,
+              raw->profile_runner_up, std::fabs(raw->rotation_deg - truth[s]),
+              m ? " ACCEPTED" : "");
+        }
+      }
+      if (m) r = *m;
+    }
     used_sum += r.rotation_deg;
     rotations.push_back(r);
     const double e = std::fabs(r.rotation_deg - truth[s]);
@@ -219,6 +286,15 @@ void evaluate(const TurnSequence& t, const core::StereoRig& rig, const IntervalM
     }
   }
   if (diag) {
+    for (std::size_t s = 0; s < n; ++s) {
+      if (rotations[s].source == RotationSource::edges ||
+          rotations[s].source == RotationSource::profiles) {
+        continue;
+      }
+      std::printf("  %s step %2zu after the loop closure: error %+.3f (odometry %+.3f)\n",
+                  t.name.c_str(), s, rotations[s].rotation_deg - truth[s],
+                  s + 1 < n ? t.odometry[s] - truth[s] : 0.0);
+    }
     std::printf("  %s loop closure: %u of %u steps measured, residual %.3f deg, %s\n",
                 t.name.c_str(), closure->measured, closure->steps, closure->residual_deg,
                 closure->consistent ? "consistent" : "INCONSISTENT");
@@ -248,13 +324,16 @@ void merge(const Outcome& from, Outcome& into) {
 /// field of view is 50 deg) offered as successive views: every acceptance is a false
 /// measurement.
 std::size_t false_acceptances(const TurnSequence& t, const IntervalMatchParams& params,
-                              std::size_t& trials) {
+                              std::size_t& trials, bool weak = false) {
   std::size_t accepted = 0;
   for (const std::size_t apart : {3u, 6u, 9u}) {
     for (std::size_t k = 0; k + apart < t.views.size(); ++k) {
+      const ViewProfile* a = weak ? t.views[k].weak.get() : t.views[k].profile.get();
+      const ViewProfile* b =
+          weak ? t.views[k + apart].weak.get() : t.views[k + apart].profile.get();
+      if (a == nullptr || b == nullptr) continue;
       ++trials;
-      const auto r = core::features::measure_view_rotation_from_profiles(
-          *t.views[k].profile, *t.views[k + apart].profile, 20.0, params);
+      const auto r = core::features::measure_view_rotation_from_profiles(*a, *b, 20.0, params);
       if (!r) continue;
       ++accepted;
       if (std::getenv("DIAG_TURN") != nullptr) {
@@ -286,6 +365,18 @@ void print(const char* what, const Outcome& o) {
       max_of(o.residuals), o.inconsistent, median(o.odometry_alone), max_of(o.odometry_alone));
 }
 
+/// DIAG_WEAK: the weak profiles' acceptance tests (DIAG_WEAK_CORR, _RATIO, _MINPTS).
+IntervalMatchParams weak_params(const IntervalMatchParams& params) {
+  IntervalMatchParams weak = params;
+  if (const char* v = std::getenv("DIAG_WEAK_CORR"); v != nullptr)
+    weak.profile.min_correlation = std::atof(v);
+  if (const char* v = std::getenv("DIAG_WEAK_RATIO"); v != nullptr)
+    weak.profile.max_runner_up_ratio = std::atof(v);
+  if (const char* v = std::getenv("DIAG_WEAK_MINPTS"); v != nullptr)
+    weak.profile.min_overlap_points = std::atof(v);
+  return weak;
+}
+
 IntervalMatchParams params_from_environment() {
   IntervalMatchParams p;
   if (const char* v = std::getenv("DIAG_BIN"); v != nullptr) p.profile.bin_deg = std::atof(v);
@@ -314,6 +405,8 @@ TEST_CASE("robot turning in place: every step of the 18-view sequences within th
   Outcome total;
   std::size_t false_accepted = 0;
   std::size_t false_trials = 0;
+  std::size_t weak_false_accepted = 0;
+  std::size_t weak_false_trials = 0;
   for (int visit = 1; visit <= visits; ++visit) {
     Outcome all;
     for (const char* room : {"room913", "room914", "room915", "room9pr", "corridor9"}) {
@@ -322,6 +415,7 @@ TEST_CASE("robot turning in place: every step of the 18-view sequences within th
       evaluate(t, rig, params, o);
       print(t.name.c_str(), o);
       false_accepted += false_acceptances(t, params, false_trials);
+      weak_false_accepted += false_acceptances(t, weak_params(params), weak_false_trials, true);
       merge(o, all);
       merge(o, total);
     }
@@ -330,6 +424,10 @@ TEST_CASE("robot turning in place: every step of the 18-view sequences within th
   print("all", total);
   std::printf("[turn] views that do not overlap: %zu of %zu profile matches accepted\n",
               false_accepted, false_trials);
+  if (weak_false_trials > 0) {
+    std::printf("[turn] weak profiles of views that do not overlap: %zu of %zu matches accepted\n",
+                weak_false_accepted, weak_false_trials);
+  }
   REQUIRE(total.steps == static_cast<std::size_t>(visits) * 5u * 18u);
   // Issue goal: the rotation used within 0.5 deg of the truth (median) and 1.5 deg (max).
   // Visit 1 (the pipeline test's sequences; 90 steps, the 18th from the last view back to the
