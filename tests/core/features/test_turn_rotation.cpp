@@ -187,6 +187,9 @@ struct Outcome {
   std::vector<double> residuals;
   std::size_t steps = 0;
   std::size_t inconsistent = 0;  ///< Loop closures reported inconsistent.
+  /// DIAG_WEAK: weak-profile matches searched 10 deg off the odometry, and those accepted.
+  std::size_t weak_off_trials = 0;
+  std::size_t weak_off_accepted = 0;
 };
 
 IntervalMatchParams weak_params(const IntervalMatchParams& params);
@@ -238,6 +241,33 @@ void evaluate(const TurnSequence& t, const core::StereoRig& rig, const IntervalM
         }
       }
       if (m) r = *m;
+      // The same pair searched 10 deg off the odometry (the true shift outside the window):
+      // every acceptance is a false measurement.
+      for (const double off : {-10.0, 10.0}) {
+        ++o.weak_off_trials;
+        if (core::features::measure_view_rotation_from_profiles(*a.weak, *b.weak, odometry + off,
+                                                                weak)) {
+          ++o.weak_off_accepted;
+        }
+      }
+    }
+    if (diag && !r.measured && s + 2 < n) {
+      // The next-but-one view (40 deg on, its field overlapping this one's by about 10 deg).
+      const TurnView& c = t.views[s + 2];
+      const double predicted = t.odometry[s] + t.odometry[s + 1];
+      const ViewRotation two = core::features::measure_view_rotation_or_odometry(
+          a.edges, c.edges, a.profile.get(), c.profile.get(), rig, predicted, params,
+          workspace().features.interval_match_scratch());
+      std::printf(
+          "  %s steps %2zu-%2zu over the next-but-one view: %s, |error| %.3f (odometry "
+          "%.3f), edges %zu -> %zu, correlation %.3f, overlap %.0f\n",
+          t.name.c_str(), s, s + 1,
+          two.source == RotationSource::edges      ? "edges"
+          : two.source == RotationSource::profiles ? "profiles"
+                                                   : "not measured",
+          std::fabs(two.rotation_deg - truth[s] - truth[s + 1]),
+          std::fabs(predicted - truth[s] - truth[s + 1]), a.edges.size(), c.edges.size(),
+          two.profile_correlation, two.overlap_points);
     }
     used_sum += r.rotation_deg;
     rotations.push_back(r);
@@ -318,6 +348,8 @@ void merge(const Outcome& from, Outcome& into) {
   add(from.residuals, into.residuals);
   into.steps += from.steps;
   into.inconsistent += from.inconsistent;
+  into.weak_off_trials += from.weak_off_trials;
+  into.weak_off_accepted += from.weak_off_accepted;
 }
 
 /// Profile matches of views that do not overlap (k and k + 3, 6 or 9: 60 to 180 deg apart, the
@@ -424,6 +456,10 @@ TEST_CASE("robot turning in place: every step of the 18-view sequences within th
   print("all", total);
   std::printf("[turn] views that do not overlap: %zu of %zu profile matches accepted\n",
               false_accepted, false_trials);
+  if (total.weak_off_trials > 0) {
+    std::printf("[turn] weak profiles searched 10 deg off the odometry: %zu of %zu accepted\n",
+                total.weak_off_accepted, total.weak_off_trials);
+  }
   if (weak_false_trials > 0) {
     std::printf("[turn] weak profiles of views that do not overlap: %zu of %zu matches accepted\n",
                 weak_false_accepted, weak_false_trials);
