@@ -82,12 +82,14 @@ Result<Line3> fit_checked(std::span<const Eigen::Vector3d> points) noexcept {
 // fewer than two or coincident points): fit_checked's max_distance, without its other figures.
 // The square root of the largest squared distance is the largest distance exactly (the root is
 // correctly rounded and monotonic).
-double fit_error(std::span<const Eigen::Vector3d> points, Segment s) noexcept {
+// `fitted` tells whether centroid and v hold the segment's least-squares axis.
+double fit_error(std::span<const Eigen::Vector3d> points, Segment s, Eigen::Vector3d& centroid,
+                 Eigen::Vector3d& v, bool& fitted) noexcept {
+  fitted = false;
   const std::span<const Eigen::Vector3d> p = points.subspan(s.first, s.size());
   if (p.size() < 2) return 0.0;
-  Eigen::Vector3d centroid;
-  Eigen::Vector3d v;
   if (!principal_axis(p, centroid, v)) return 0.0;
+  fitted = true;
   double max_sq = 0.0;
   for (const Eigen::Vector3d& x : p) {
     const Eigen::Vector3d q = x - centroid;
@@ -148,6 +150,47 @@ void erase_at(Bounded<Segment>& out, std::size_t k) noexcept {
   out.truncate(out.size() - 1);
 }
 
+// The optional per-segment axes of split_and_merge: kAxisValues doubles per segment (centroid,
+// direction), NaN in the first for a segment whose axis is not known.
+class Axes {
+ public:
+  Axes(std::span<double> values, std::size_t capacity) noexcept
+      : values_(values.size() >= kAxisValues * capacity ? values : std::span<double>{}) {}
+
+  void set(std::size_t k, const Eigen::Vector3d& centroid, const Eigen::Vector3d& v) noexcept {
+    if (values_.empty()) return;
+    double* a = &values_[kAxisValues * k];
+    a[0] = centroid.x();
+    a[1] = centroid.y();
+    a[2] = centroid.z();
+    a[3] = v.x();
+    a[4] = v.y();
+    a[5] = v.z();
+  }
+  void forget(std::size_t k) noexcept {
+    if (!values_.empty()) values_[kAxisValues * k] = std::numeric_limits<double>::quiet_NaN();
+  }
+  // Segment k was inserted before the old k (of `size` segments now): entries k.. move up.
+  void inserted(std::size_t k, std::size_t size) noexcept {
+    if (values_.empty()) return;
+    for (std::size_t i = size - 1; i > k; --i) copy(i - 1, i);
+    forget(k);
+  }
+  // Segment k was erased (of `size` segments before): entries k + 1.. move down.
+  void erased(std::size_t k, std::size_t size) noexcept {
+    if (values_.empty()) return;
+    for (std::size_t i = k; i + 1 < size; ++i) copy(i + 1, i);
+  }
+
+ private:
+  void copy(std::size_t from, std::size_t to) noexcept {
+    for (std::size_t c = 0; c < kAxisValues; ++c) {
+      values_[kAxisValues * to + c] = values_[kAxisValues * from + c];
+    }
+  }
+  std::span<double> values_;
+};
+
 }  // namespace
 
 Result<Line3> fit_line(std::span<const Eigen::Vector3d> points) noexcept {
@@ -156,10 +199,38 @@ Result<Line3> fit_line(std::span<const Eigen::Vector3d> points) noexcept {
   return fit_checked(points);
 }
 
+Result<LineExtent> line_extent(std::span<const Eigen::Vector3d> points,
+                               std::span<const double> axis) noexcept {
+  if (points.size() < 2 || axis.size() < kAxisValues) return std::unexpected(Error::empty_input);
+  LineExtent line;
+  line.centroid = Eigen::Vector3d(axis[0], axis[1], axis[2]);
+  line.direction = Eigen::Vector3d(axis[3], axis[4], axis[5]);
+  if (!line.centroid.allFinite() || !line.direction.allFinite()) {
+    return std::unexpected(Error::numeric_failure);
+  }
+  // As fit_checked computes them.
+  bool first = true;
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector3d q = p - line.centroid;
+    const double t = q.dot(line.direction);
+    if (first || t < line.t_min) line.t_min = t;
+    if (first || t > line.t_max) line.t_max = t;
+    first = false;
+  }
+  return line;
+}
+
 Result<SplitMergeStats> split_and_merge(std::span<const Eigen::Vector3d> points,
                                         const SplitMergeParams& params,
                                         Bounded<Segment>& out) noexcept {
+  return split_and_merge(points, params, out, std::span<double>{});
+}
+
+Result<SplitMergeStats> split_and_merge(std::span<const Eigen::Vector3d> points,
+                                        const SplitMergeParams& params, Bounded<Segment>& out,
+                                        std::span<double> axis_values) noexcept {
   out.clear();
+  Axes axes(axis_values, out.capacity());
   if (points.size() < 2) return std::unexpected(Error::empty_input);
   if (out.capacity() == 0 || !std::isfinite(params.tolerance) || !(params.tolerance > 0.0)) {
     return std::unexpected(Error::invalid_argument);
@@ -169,6 +240,7 @@ Result<SplitMergeStats> split_and_merge(std::span<const Eigen::Vector3d> points,
 
   SplitMergeStats stats;
   out.push(Segment{0, static_cast<std::uint32_t>(points.size() - 1)});
+  axes.forget(0);
 
   // Split phase. Each step either splits segment k (at most capacity - 1 times) or moves on.
   // sibling[j]: the pair of segments j, j + 1 are the two halves of a split segment, so their
@@ -179,6 +251,7 @@ Result<SplitMergeStats> split_and_merge(std::span<const Eigen::Vector3d> points,
   for (std::size_t step = 0; step < max_steps && k < out.size(); ++step) {
     const Segment s = out[k];
     if (s.size() < 3) {
+      axes.forget(k);
       ++k;
       continue;
     }
@@ -188,10 +261,21 @@ Result<SplitMergeStats> split_and_merge(std::span<const Eigen::Vector3d> points,
     const std::uint32_t at = farthest_from_chord(points, s);
     const bool beyond = certainly_beyond(a, points[(s.first + s.last) / 2], b, params.tolerance) ||
                         certainly_beyond(a, points[at], b, params.tolerance);
-    if (!beyond && fit_error(points, s) <= params.tolerance) {
-      ++k;
-      continue;
+    if (!beyond) {
+      Eigen::Vector3d centroid;
+      Eigen::Vector3d v;
+      bool fitted = false;
+      if (fit_error(points, s, centroid, v, fitted) <= params.tolerance) {
+        if (fitted) {
+          axes.set(k, centroid, v);
+        } else {
+          axes.forget(k);
+        }
+        ++k;
+        continue;
+      }
     }
+    axes.forget(k);
     if (at <= s.first || at >= s.last) {
       ++k;
       continue;
@@ -204,6 +288,7 @@ Result<SplitMergeStats> split_and_merge(std::span<const Eigen::Vector3d> points,
     }
     out[k] = Segment{s.first, at};
     insert_at(out, k + 1, Segment{at, s.last});
+    axes.inserted(k + 1, out.size());
     ++stats.splits;
     for (std::size_t j = out.size() - 2; j > k + 1; --j) {
       if (j < kMaxCachedPairs) sibling[j] = sibling[j - 1];
@@ -225,7 +310,10 @@ Result<SplitMergeStats> split_and_merge(std::span<const Eigen::Vector3d> points,
                          params.tolerance)) {
       return std::numeric_limits<double>::infinity();
     }
-    return fit_error(points, Segment{out[j].first, out[j + 1].last});
+    Eigen::Vector3d centroid;
+    Eigen::Vector3d v;
+    bool fitted = false;
+    return fit_error(points, Segment{out[j].first, out[j + 1].last}, centroid, v, fitted);
   };
   if (cached) {
     for (std::size_t j = 0; j + 1 < out.size(); ++j) {
@@ -247,6 +335,8 @@ Result<SplitMergeStats> split_and_merge(std::span<const Eigen::Vector3d> points,
     }
     if (best == out.size()) break;
     out[best].last = out[best + 1].last;
+    axes.erased(best + 1, out.size());
+    axes.forget(best);
     erase_at(out, best + 1);
     ++stats.merges;
     if (cached) {

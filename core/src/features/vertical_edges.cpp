@@ -152,13 +152,31 @@ class PieceSigns {
 
 enum class Verdict : std::uint8_t { kept, tilt, short_edge, below_floor, ceiling, geometry };
 
-// The straight piece `points` (disparity space) as a fragment: its least-squares line's ends.
-Verdict fragment_of(std::span<const Eigen::Vector3d> points, const StereoRig& rig,
-                    const VerticalEdgeParams& params, EdgeFragment& f) noexcept {
+// The ends of the least-squares line of `points`: from split_and_merge's axis when it has one
+// (kAxisValues values, NaN first: none), else fitted.
+bool line_ends(std::span<const Eigen::Vector3d> points, std::span<const double> axis,
+               Eigen::Vector3d& a, Eigen::Vector3d& b) noexcept {
+  if (axis.size() >= kAxisValues && !std::isnan(axis[0])) {
+    const auto line = line_extent(points, axis);
+    if (!line) return false;
+    a = line->at(line->t_min);
+    b = line->at(line->t_max);
+    return true;
+  }
   const auto line = fit_line(points);
-  if (!line) return Verdict::geometry;
-  const Eigen::Vector3d a = line->at(line->t_min);
-  const Eigen::Vector3d b = line->at(line->t_max);
+  if (!line) return false;
+  a = line->at(line->t_min);
+  b = line->at(line->t_max);
+  return true;
+}
+
+// The straight piece `points` (disparity space) as a fragment: its least-squares line's ends.
+Verdict fragment_of(std::span<const Eigen::Vector3d> points, std::span<const double> axis,
+                    const StereoRig& rig, const VerticalEdgeParams& params,
+                    EdgeFragment& f) noexcept {
+  Eigen::Vector3d a;
+  Eigen::Vector3d b;
+  if (!line_ends(points, axis, a, b)) return Verdict::geometry;
   if (!(a.z() > params.min_disparity_px) || !(b.z() > params.min_disparity_px)) {
     return Verdict::geometry;
   }
@@ -321,6 +339,11 @@ Result<VerticalEdgeStats> extract_vertical_edges(std::span<const MatchedEdgel> e
   Bounded<EdgeFragment> fragments(scratch.fragments);
   const bool grouping = params.group_collinear && !scratch.fragments.empty();
   const std::uint32_t min_piece = grouping ? params.min_fragment_support : params.min_support;
+  // The scratch's per-point values are free here: they keep split-and-merge's fitted axes, so
+  // the pieces are not fitted twice (too small a scratch: every piece is refitted).
+  const std::span<double> axes = scratch.values.size() >= kAxisValues * scratch.segments.size()
+                                     ? scratch.values.first(kAxisValues * scratch.segments.size())
+                                     : std::span<double>{};
   std::size_t begin = 0;
   // Each pass consumes one contour run (at least one edgel), so edgels.size() passes suffice.
   while (begin < edgels.size()) {
@@ -359,21 +382,25 @@ Result<VerticalEdgeStats> extract_vertical_edges(std::span<const MatchedEdgel> e
 
     const std::span<const Eigen::Vector3d> points(scratch.contour_points.data(), n);
     Bounded<Segment> segments(scratch.segments);
-    const auto sm = split_and_merge(points, SplitMergeParams{params.line_tolerance_px}, segments);
+    const auto sm =
+        split_and_merge(points, SplitMergeParams{params.line_tolerance_px}, segments, axes);
     if (!sm) {
       ++stats.rejected_geometry;
       continue;
     }
     stats.segments_refused += sm->splits_refused;
     PieceSigns signs{edgels.subspan(run_begin, end - run_begin), params};
-    for (const Segment& s : segments.items()) {
+    for (std::size_t k = 0; k < segments.size(); ++k) {
+      const Segment& s = segments[k];
       ++stats.segments;
       if (s.size() < min_piece) {
         ++stats.rejected_few_edgels;
         continue;
       }
       EdgeFragment f;
-      const Verdict v = fragment_of(points.subspan(s.first, s.size()), rig, params, f);
+      const std::span<const double> axis =
+          axes.empty() ? std::span<const double>{} : axes.subspan(kAxisValues * k, kAxisValues);
+      const Verdict v = fragment_of(points.subspan(s.first, s.size()), axis, rig, params, f);
       if (v != Verdict::kept) {
         count(v, stats);
         continue;

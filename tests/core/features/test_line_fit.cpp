@@ -211,3 +211,66 @@ TEST_CASE("split-and-merge gives exactly the segments of fitting every segment a
   }
   CHECK(segments_seen > 1000u);
 }
+
+TEST_CASE("split-and-merge's axes are fit_line's, bit for bit, and leave the segments unchanged") {
+  std::mt19937 rng(77u);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_int_distribution<int> legs(1, 8);
+  std::uniform_int_distribution<int> length(2, 60);
+  std::array<Segment, 128> plain_storage{};
+  std::array<Segment, 128> storage{};
+  std::vector<double> axes(kAxisValues * storage.size());
+  std::size_t known = 0;
+  std::size_t unknown = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<Eigen::Vector3d> points;
+    Eigen::Vector3d p(0.0, 0.0, 0.0);
+    const double noise = 0.2 + 0.8 * (unit(rng) + 1.0);
+    for (int leg = legs(rng); leg > 0; --leg) {
+      const Eigen::Vector3d d = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+      for (int i = length(rng); i > 0; --i) {
+        p += d;
+        points.push_back(p + noise * Eigen::Vector3d(unit(rng), unit(rng), unit(rng)));
+      }
+    }
+    if (points.size() < 2) continue;
+    for (const double tolerance : {0.5, 1.5, 3.0}) {
+      Bounded<Segment> plain(plain_storage);
+      Bounded<Segment> out(storage);
+      REQUIRE(split_and_merge(points, SplitMergeParams{tolerance}, plain).has_value());
+      REQUIRE(split_and_merge(points, SplitMergeParams{tolerance}, out, axes).has_value());
+      REQUIRE(out.size() == plain.size());
+      for (std::size_t k = 0; k < out.size(); ++k) {
+        CHECK(out[k].first == plain[k].first);
+        CHECK(out[k].last == plain[k].last);
+        const std::span<const double> axis =
+            std::span<const double>(axes).subspan(kAxisValues * k, kAxisValues);
+        const std::span<const Eigen::Vector3d> piece =
+            std::span<const Eigen::Vector3d>(points).subspan(out[k].first, out[k].size());
+        if (std::isnan(axis[0])) {
+          ++unknown;
+          CHECK_FALSE(line_extent(piece, axis).has_value());
+          continue;
+        }
+        ++known;
+        const auto line = fit_line(piece);
+        const auto extent = line_extent(piece, axis);
+        REQUIRE(line.has_value());
+        REQUIRE(extent.has_value());
+        CHECK(extent->centroid == line->centroid);
+        CHECK(extent->direction == line->direction);
+        CHECK(extent->t_min == line->t_min);
+        CHECK(extent->t_max == line->t_max);
+      }
+    }
+  }
+  CHECK(known > 500u);
+  CHECK(unknown > 0u);
+  // Too small a span is not used (and not written).
+  std::vector<double> small(kAxisValues * 4, 7.0);
+  const std::vector<Eigen::Vector3d> chain = polyline({{0, 0, 0}, {10, 0, 0}, {10, 10, 0}}, 10);
+  Bounded<Segment> out(storage);
+  REQUIRE(split_and_merge(chain, SplitMergeParams{0.5}, out, small).has_value());
+  CHECK(out.size() == 2);
+  for (const double v : small) CHECK(v == 7.0);
+}

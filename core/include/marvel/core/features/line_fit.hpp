@@ -1,6 +1,7 @@
 // Pavlidis split-and-merge and least-squares 3-D line fits of point chains (thesis 2.3.4).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <span>
 
@@ -61,5 +62,36 @@ struct SplitMergeStats {
 [[nodiscard]] Result<SplitMergeStats> split_and_merge(std::span<const Eigen::Vector3d> points,
                                                       const SplitMergeParams& params,
                                                       Bounded<Segment>& out) noexcept;
+
+/// Values per segment of split_and_merge's optional axes: centroid x, y, z, direction x, y, z.
+inline constexpr std::size_t kAxisValues = 6;
+
+/// split_and_merge, also giving the least-squares axis of each output segment where it fitted
+/// one: when axis_values.size() >= kAxisValues * out.capacity(), axis_values[kAxisValues * k ..]
+/// receive out[k]'s centroid and direction exactly as fit_line finds them (the same
+/// computation), or NaN first when split-and-merge did not fit that segment (short, merged or
+/// unsplittable segments); a smaller span is not used. Segments are the same as without it.
+[[nodiscard]] Result<SplitMergeStats> split_and_merge(std::span<const Eigen::Vector3d> points,
+                                                      const SplitMergeParams& params,
+                                                      Bounded<Segment>& out,
+                                                      std::span<double> axis_values) noexcept;
+
+/// A least-squares line's centroid, direction and extent (fit_line's figures without the
+/// distances).
+struct LineExtent {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();
+  double t_min = 0.0;
+  double t_max = 0.0;
+
+  [[nodiscard]] Eigen::Vector3d at(double t) const noexcept { return centroid + t * direction; }
+};
+
+/// The extent of `points` along a known axis (kAxisValues values as split_and_merge gives
+/// them): with the axis fit_line would find, the same centroid, direction, t_min and t_max bit
+/// for bit, without refitting. Errors: empty_input for fewer than two points or values,
+/// numeric_failure for a non-finite axis (NaN: not known).
+[[nodiscard]] Result<LineExtent> line_extent(std::span<const Eigen::Vector3d> points,
+                                             std::span<const double> axis) noexcept;
 
 }  // namespace marvel::core::features

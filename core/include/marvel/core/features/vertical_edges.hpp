@@ -129,8 +129,10 @@ struct EdgeFragment {
 struct VerticalEdgeScratch {
   std::span<Eigen::Vector3d> contour_points;  ///< Longer contours are cut (edgels_dropped).
   std::span<Segment> segments;                ///< Per contour.
-  /// Image edges only: 3 x contour_points.size() (per point disparity, sign, and a work copy
-  /// for medians); fewer cut the contours to a third of this size.
+  /// Image edges: 3 x contour_points.size() (per point disparity, sign, and a work copy for
+  /// medians); fewer cut the contours to a third of this size. Vertical edges: when it holds
+  /// kAxisValues x segments.size(), split-and-merge's fitted axes of one contour's segments, so
+  /// the pieces are not fitted again (same output either way).
   std::span<double> values;
   /// Vertical edges: the pieces of one view awaiting grouping (O(n^2) work); pieces beyond it
   /// are judged alone and counted. Empty: no grouping.
