@@ -27,11 +27,24 @@ bool principal_axis(std::span<const Eigen::Vector3d> points, Eigen::Vector3d& ce
   centroid = Eigen::Vector3d::Zero();
   for (const Eigen::Vector3d& p : points) centroid += p;
   centroid /= n;
-  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  // The scatter sum of q q^T: its six distinct entries (q_i q_j = q_j q_i exactly).
+  double sxx = 0.0;
+  double sxy = 0.0;
+  double sxz = 0.0;
+  double syy = 0.0;
+  double syz = 0.0;
+  double szz = 0.0;
   for (const Eigen::Vector3d& p : points) {
     const Eigen::Vector3d q = p - centroid;
-    scatter.noalias() += q * q.transpose();
+    sxx += q.x() * q.x();
+    sxy += q.x() * q.y();
+    sxz += q.x() * q.z();
+    syy += q.y() * q.y();
+    syz += q.y() * q.z();
+    szz += q.z() * q.z();
   }
+  Eigen::Matrix3d scatter;
+  scatter << sxx, sxy, sxz, sxy, syy, syz, sxz, syz, szz;
   if (!(scatter.trace() > 0.0)) return false;  // coincident
   // Start from the chord: close to the principal axis for a chain of points along a line.
   Eigen::Vector3d v = points.back() - points.front();

@@ -119,14 +119,24 @@ class PieceSigns {
 
   EdgeSign of(const Segment& s, EdgeSign fallback) noexcept {
     if (s.first < point_) {
-      edgel_ = 0;
-      point_ = 0;
+      // Adjacent pieces share their breakpoint: back to the previous piece's last point.
+      if (s.first == mark_point_) {
+        edgel_ = mark_edgel_;
+        point_ = mark_point_;
+      } else {
+        edgel_ = 0;
+        point_ = 0;
+      }
     }
     while (point_ < s.first && next() != nullptr) {
     }
     std::uint32_t pos = 0;
     std::uint32_t neg = 0;
     while (point_ <= s.last) {
+      if (point_ == s.last) {
+        mark_edgel_ = edgel_;
+        mark_point_ = point_;
+      }
       const MatchedEdgel* e = next();
       if (e == nullptr) break;
       if (e->sign == EdgeSign::positive) ++pos;
@@ -148,6 +158,9 @@ class PieceSigns {
   const VerticalEdgeParams& params_;
   std::size_t edgel_ = 0;    // next edgel to look at
   std::uint32_t point_ = 0;  // usable edgels passed
+  // edgel_ and point_ before the last point of the latest piece was counted.
+  std::size_t mark_edgel_ = 0;
+  std::uint32_t mark_point_ = 0xFFFFFFFFu;
 };
 
 enum class Verdict : std::uint8_t { kept, tilt, short_edge, below_floor, ceiling, geometry };
