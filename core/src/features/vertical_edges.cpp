@@ -2,6 +2,7 @@
 #include "marvel/core/features/vertical_edges.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 
@@ -275,9 +276,24 @@ bool can_group(const EdgeFragment& a, const EdgeFragment& b, const GroupParams& 
   return on_line(l, s.low, params) && on_line(l, s.high, params);
 }
 
+// Fragment `a` takes in `b` (which dies).
+void absorb(EdgeFragment& a, EdgeFragment& b) noexcept {
+  if (b.low.y() < a.low.y()) a.low = b.low;
+  if (b.high.y() > a.high.y()) a.high = b.high;
+  a.support += b.support;
+  a.covered_px += b.covered_px;
+  const double w = a.disparity_support + b.disparity_support;
+  if (w > 0.0) {
+    a.disparity_px =
+        (a.disparity_px * a.disparity_support + b.disparity_px * b.disparity_support) / w;
+  }
+  a.disparity_support = w;
+  b.alive = false;
+}
+
 // Greedy grouping: each live fragment absorbs every later collinear one, repeating while it
 // grows. Each absorption removes a fragment, so the work is O(n^2) comparisons.
-std::uint32_t group_fragments(std::span<EdgeFragment> f, const GroupParams& params) noexcept {
+std::uint32_t group_fragments_plain(std::span<EdgeFragment> f, const GroupParams& params) noexcept {
   std::uint32_t grouped = 0;
   for (std::size_t i = 0; i < f.size(); ++i) {
     if (!f[i].alive) continue;
@@ -286,20 +302,47 @@ std::uint32_t group_fragments(std::span<EdgeFragment> f, const GroupParams& para
       grew = false;
       for (std::size_t j = i + 1; j < f.size(); ++j) {
         if (!f[j].alive || !can_group(f[i], f[j], params)) continue;
-        if (f[j].low.y() < f[i].low.y()) f[i].low = f[j].low;
-        if (f[j].high.y() > f[i].high.y()) f[i].high = f[j].high;
-        f[i].support += f[j].support;
-        f[i].covered_px += f[j].covered_px;
-        const double w = f[i].disparity_support + f[j].disparity_support;
-        if (w > 0.0) {
-          f[i].disparity_px = (f[i].disparity_px * f[i].disparity_support +
-                               f[j].disparity_px * f[j].disparity_support) /
-                              w;
-        }
-        f[i].disparity_support = w;
-        f[j].alive = false;
+        absorb(f[i], f[j]);
         ++grouped;
         grew = true;
+      }
+    }
+  }
+  return grouped;
+}
+
+// Fragments whose indices a grouping list holds (on the stack).
+constexpr std::size_t kMaxListedFragments = 1024;
+
+// group_fragments_plain, the same absorptions in the same order: only fragments of one sign can
+// group, so each sign's fragments are grouped apart, in index order, and each pass over the
+// later fragments drops the ones it absorbs from the list (no dead fragment is looked at again).
+std::uint32_t group_fragments(std::span<EdgeFragment> f, const GroupParams& params) noexcept {
+  if (f.size() > kMaxListedFragments) return group_fragments_plain(f, params);
+  std::array<std::uint16_t, kMaxListedFragments> list{};
+  std::uint32_t grouped = 0;
+  for (const EdgeSign sign : {EdgeSign::positive, EdgeSign::negative, EdgeSign::horizontal}) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      if (f[i].alive && f[i].sign == sign) list[n++] = static_cast<std::uint16_t>(i);
+    }
+    for (std::size_t a = 0; a < n; ++a) {
+      EdgeFragment& fi = f[list[a]];
+      bool grew = true;
+      while (grew) {
+        grew = false;
+        std::size_t kept = a + 1;
+        for (std::size_t b = a + 1; b < n; ++b) {
+          EdgeFragment& fj = f[list[b]];
+          if (can_group(fi, fj, params)) {
+            absorb(fi, fj);
+            ++grouped;
+            grew = true;
+          } else {
+            list[kept++] = list[b];
+          }
+        }
+        n = kept;
       }
     }
   }
