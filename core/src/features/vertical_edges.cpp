@@ -380,6 +380,14 @@ void emit(const EdgeFragment& f, const StereoRig& rig, const VerticalEdgeParams&
 
 }  // namespace
 
+std::uint32_t detail::group_collinear_fragments(std::span<EdgeFragment> fragments,
+                                                double max_gap_px, double max_overlap_px,
+                                                double tolerance_px, double disparity_tolerance_px,
+                                                bool plain) noexcept {
+  const GroupParams params{max_gap_px, max_overlap_px, tolerance_px, disparity_tolerance_px};
+  return plain ? group_fragments_plain(fragments, params) : group_fragments(fragments, params);
+}
+
 Result<VerticalEdgeStats> extract_vertical_edges(std::span<const MatchedEdgel> edgels,
                                                  const StereoRig& rig,
                                                  const VerticalEdgeParams& params,

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include "marvel/core/features/vertical_edges.hpp"
@@ -400,4 +401,53 @@ TEST_CASE("a piece after a turn of its contour takes its own sign (sign_per_piec
   REQUIRE(b.edges.size() == 1);
   CHECK(a.edges[0].sign == b.edges[0].sign);
   CHECK(a.edges[0].length_mm == b.edges[0].length_mm);
+}
+
+TEST_CASE("grouping from per-sign lists makes the plain pair scan's absorptions, in order") {
+  // Random stacks of short near-vertical pieces of three signs, many of them collinear within
+  // the tolerances and many near misses, in random order.
+  std::mt19937 rng(4242u);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::uint32_t total = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<EdgeFragment> f;
+    const int n = 2 + static_cast<int>(unit(rng) * 300.0);
+    for (int k = 0; k < n; ++k) {
+      EdgeFragment x;
+      const double column = std::floor(unit(rng) * 8.0) * 30.0 + unit(rng) * 4.0;
+      const double low = unit(rng) * 200.0 - 100.0;
+      const double len = 5.0 + unit(rng) * 40.0;
+      const double lean = (unit(rng) - 0.5) * 0.1;
+      const double disparity = 5.0 + std::floor(unit(rng) * 3.0) * 2.0 + unit(rng);
+      x.low = Eigen::Vector3d(column, low, disparity);
+      x.high = Eigen::Vector3d(column + lean * len, low + len, disparity + unit(rng) * 0.5);
+      x.support = 4 + static_cast<std::uint32_t>(len);
+      x.contour = static_cast<std::uint32_t>(k);
+      x.covered_px = len;
+      x.disparity_px = disparity;
+      x.disparity_support = unit(rng) < 0.3 ? 0.0 : static_cast<double>(x.support);
+      const double s = unit(rng);
+      x.sign =
+          s < 0.45 ? EdgeSign::positive : (s < 0.9 ? EdgeSign::negative : EdgeSign::horizontal);
+      x.alive = unit(rng) > 0.05;
+      f.push_back(x);
+    }
+    std::vector<EdgeFragment> g = f;
+    const std::uint32_t plain =
+        features::detail::group_collinear_fragments(f, 40.0, 3.0, 2.5, 2.0, true);
+    const std::uint32_t listed =
+        features::detail::group_collinear_fragments(g, 40.0, 3.0, 2.5, 2.0, false);
+    REQUIRE(plain == listed);
+    total += plain;
+    for (std::size_t k = 0; k < f.size(); ++k) {
+      CHECK(f[k].alive == g[k].alive);
+      CHECK(f[k].low == g[k].low);
+      CHECK(f[k].high == g[k].high);
+      CHECK(f[k].support == g[k].support);
+      CHECK(f[k].covered_px == g[k].covered_px);
+      CHECK(f[k].disparity_px == g[k].disparity_px);
+      CHECK(f[k].disparity_support == g[k].disparity_support);
+    }
+  }
+  CHECK(total > 1000u);
 }

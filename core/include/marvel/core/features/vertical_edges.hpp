@@ -217,4 +217,15 @@ struct ImageEdgeStats {
     std::span<const float> disparities, const StereoRig& rig, const ImageEdgeParams& params,
     VerticalEdgeScratch scratch, Bounded<ImageEdge>& out) noexcept;
 
+namespace detail {
+/// The grouping step of both stages, for tests: each live fragment absorbs every later live
+/// collinear one of its sign (the rules of VerticalEdgeParams' group_* fields), repeating while
+/// it grows; returns the number absorbed. `plain` scans every pair (the reference); otherwise
+/// each sign's fragments are grouped apart from an index list (the stages' way, up to 1024
+/// fragments; the same absorptions in the same order).
+std::uint32_t group_collinear_fragments(std::span<EdgeFragment> fragments, double max_gap_px,
+                                        double max_overlap_px, double tolerance_px,
+                                        double disparity_tolerance_px, bool plain) noexcept;
+}  // namespace detail
+
 }  // namespace marvel::core::features
