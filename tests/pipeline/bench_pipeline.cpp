@@ -125,23 +125,46 @@ std::uint64_t fingerprint(std::span<const core::features::ImageEdge> edges) {
   return f.h;
 }
 
-}  // namespace
+/// The benchmark's data set: Room 914, visit 1, 8 turntable views rendered with the thesis rig,
+/// and the matcher's parameters for the rig's centres.
+struct Visit {
+  core::StereoRig rig;
+  sim::world::SceneState state;
+  sim::world::AcquisitionPlan plan;
+  std::vector<sim::world::RenderedView> views;
+  core::stereo::MatchParams match_params;
+};
 
-TEST_CASE("benchmark: one 8-view 288x227 data set from images to the floor grid", "[bench]") {
-  const core::StereoRig rig = sim::world::thesis_rig();
+Visit render_room914_visit1() {
+  Visit v;
+  v.rig = sim::world::thesis_rig();
   auto scene = sim::world::load_scene(std::string(MARVEL_SOURCE_DIR) + "/sim/scenes/room914.toml");
   REQUIRE(scene.has_value());
   auto state = sim::world::scene_for_visit(*scene, 1);
   REQUIRE(state.has_value());
-  const auto plan = sim::world::acquisition_plan(sim::world::AcquisitionMode::turntable, 8, 21u);
-  const auto rendered =
-      sim::world::render_visit(*state, rig, sim::world::RenderOptions{}, plan, 22u);
+  v.state = *state;
+  v.plan = sim::world::acquisition_plan(sim::world::AcquisitionMode::turntable, 8, 21u);
+  auto rendered =
+      sim::world::render_visit(v.state, v.rig, sim::world::RenderOptions{}, v.plan, 22u);
   REQUIRE(rendered.has_value());
   REQUIRE(rendered->size() == 8);
+  v.views = std::move(*rendered);
+  v.match_params.vertical_offset_px =
+      static_cast<float>(v.rig.right_centre.y_px - v.rig.left_centre.y_px);
+  v.match_params.centre_offset_x_px =
+      static_cast<float>(v.rig.right_centre.x_px - v.rig.left_centre.x_px);
+  return v;
+}
 
-  core::stereo::MatchParams mp;
-  mp.vertical_offset_px = static_cast<float>(rig.right_centre.y_px - rig.left_centre.y_px);
-  mp.centre_offset_x_px = static_cast<float>(rig.right_centre.x_px - rig.left_centre.x_px);
+}  // namespace
+
+TEST_CASE("benchmark: one 8-view 288x227 data set from images to the floor grid", "[bench]") {
+  const Visit visit = render_room914_visit1();
+  const core::StereoRig& rig = visit.rig;
+  const sim::world::SceneState* state = &visit.state;
+  const sim::world::AcquisitionPlan& plan = visit.plan;
+  const std::vector<sim::world::RenderedView>* rendered = &visit.views;
+  const core::stereo::MatchParams mp = visit.match_params;
   const core::stereo::EdgeParams ep;
   const core::stereo::StereoMatcher matcher(ep, mp);
   const core::stereo::EdgeDetector detector(ep);
@@ -349,19 +372,12 @@ TEST_CASE("benchmark: one 8-view 288x227 data set from images to the floor grid"
 // alone, timed over many repetitions of the same 8 views' matches (thread CPU time, median).
 TEST_CASE("fingerprints of the vertical edges and the data set; vertical-edge stage time",
           "[.hash]") {
-  const core::StereoRig rig = sim::world::thesis_rig();
-  auto scene = sim::world::load_scene(std::string(MARVEL_SOURCE_DIR) + "/sim/scenes/room914.toml");
-  REQUIRE(scene.has_value());
-  auto state = sim::world::scene_for_visit(*scene, 1);
-  REQUIRE(state.has_value());
-  const auto plan = sim::world::acquisition_plan(sim::world::AcquisitionMode::turntable, 8, 21u);
-  const auto rendered =
-      sim::world::render_visit(*state, rig, sim::world::RenderOptions{}, plan, 22u);
-  REQUIRE(rendered.has_value());
-  REQUIRE(rendered->size() == 8);
-  core::stereo::MatchParams mp;
-  mp.vertical_offset_px = static_cast<float>(rig.right_centre.y_px - rig.left_centre.y_px);
-  mp.centre_offset_x_px = static_cast<float>(rig.right_centre.x_px - rig.left_centre.x_px);
+  const Visit visit = render_room914_visit1();
+  const core::StereoRig& rig = visit.rig;
+  const sim::world::SceneState* state = &visit.state;
+  const sim::world::AcquisitionPlan& plan = visit.plan;
+  const std::vector<sim::world::RenderedView>* rendered = &visit.views;
+  const core::stereo::MatchParams mp = visit.match_params;
   const core::stereo::EdgeParams ep;
   const core::stereo::StereoMatcher matcher(ep, mp);
   static Arena a;

@@ -33,6 +33,15 @@ std::string log_path(const char* name) {
   return std::string(MARVEL_SHARED_DATA_DIR) + "/laser/carmen/" + name + "-corrected.log.gz";
 }
 
+/// The place-recognition tests' data: the aces log's third data set (default parameters).
+std::vector<core::features::DataPoint> aces_data_set() {
+  auto scans = eval::read_carmen_log(log_path("aces"));
+  if (!scans) FAIL(scans.error().describe());
+  const auto sets = eval::make_laser_data_sets(*scans, eval::LaserDataSetParams{});
+  REQUIRE(sets.size() > 3);
+  return sets[2].points;
+}
+
 std::string line_with(int beams, const std::string& range, const std::string& theta = "0.5") {
   std::string s = "FLASER ";
   s += std::to_string(beams);
@@ -397,11 +406,7 @@ TEST_CASE("laser loop over aces: location estimate and second data set", "[.lase
 // with a 3 ft gate (a new place instead), and kept when the prediction agrees.
 TEST_CASE("place recognition: a pass that contradicts the prediction's gate is refused",
           "[eval][laser]") {
-  auto scans = eval::read_carmen_log(log_path("aces"));
-  if (!scans) FAIL(scans.error().describe());
-  const auto sets = eval::make_laser_data_sets(*scans, eval::LaserDataSetParams{});
-  REQUIRE(sets.size() > 3);
-  const auto& data = sets[2].points;
+  const auto data = aces_data_set();
   for (const bool contradicts : {false, true}) {
     auto arena = std::make_unique<core::CoreArena<core::profiles::thesis_288x227>>();
     core::pipeline::PlaceRecogniser places(*arena, core::pipeline::PlaceParams{});
@@ -441,11 +446,7 @@ std::vector<core::model::ModelPoint> as_model(const std::vector<core::features::
 // agree with their predictions: ambiguous without the option, the best-ranked one with it.
 TEST_CASE("place recognition: several passes agreeing with the prediction, the best decides",
           "[eval][laser]") {
-  auto scans = eval::read_carmen_log(log_path("aces"));
-  if (!scans) FAIL(scans.error().describe());
-  const auto sets = eval::make_laser_data_sets(*scans, eval::LaserDataSetParams{});
-  REQUIRE(sets.size() > 3);
-  const auto& data = sets[2].points;
+  const auto data = aces_data_set();
   const auto model = as_model(data);
   for (const bool best : {false, true}) {
     auto arena = std::make_unique<core::CoreArena<core::profiles::thesis_288x227>>();
@@ -487,11 +488,7 @@ TEST_CASE("place recognition: several passes agreeing with the prediction, the b
 // neighbourhood without the option, and goes on to recognise the other model with it.
 TEST_CASE("place recognition: a near miss in the neighbourhood widens the search",
           "[eval][laser]") {
-  auto scans = eval::read_carmen_log(log_path("aces"));
-  if (!scans) FAIL(scans.error().describe());
-  const auto sets = eval::make_laser_data_sets(*scans, eval::LaserDataSetParams{});
-  REQUIRE(sets.size() > 3);
-  const auto& data = sets[2].points;
+  const auto data = aces_data_set();
   // The part: the data without the points of largest x, cut so that the data fraction falls
   // just below the 0.8 threshold (found by trying cuts; the test needs one near miss).
   std::vector<core::features::DataPoint> sorted = data;
@@ -538,11 +535,7 @@ TEST_CASE("place recognition: a near miss in the neighbourhood widens the search
 // the first round without widening the search to every model.
 TEST_CASE("place recognition: the current place is a first-round candidate beside 65 neighbours",
           "[eval][laser]") {
-  auto scans = eval::read_carmen_log(log_path("aces"));
-  if (!scans) FAIL(scans.error().describe());
-  const auto sets = eval::make_laser_data_sets(*scans, eval::LaserDataSetParams{});
-  REQUIRE(sets.size() > 3);
-  const auto& data = sets[2].points;
+  const auto data = aces_data_set();
   auto arena = std::make_unique<core::CoreArena<core::profiles::thesis_288x227>>();
   core::pipeline::PlaceRecogniser places(*arena, core::pipeline::PlaceParams{});
   auto here = places.database().add("here", 1.0, as_model(data), 1);
