@@ -88,6 +88,12 @@ double median(std::vector<double> v) {
   return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+/// A pose difference in metres and degrees (the report's units).
+void to_m_deg(const core::PoseDifference& e, double& m, double& deg) noexcept {
+  m = e.distance_ft * kMPerFt;
+  deg = e.angle_rad * 180.0 / std::numbers::pi;
+}
+
 }  // namespace
 
 const char* to_string(LaserOutcome outcome) noexcept {
@@ -361,6 +367,21 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
                      static_cast<double>(hit_test) / n, tw > 0.0 ? matched_weight_test / tw : 0.0};
     };
     LaserDecision ld;
+    // A pose in model `id` against the location estimate's prediction there, and the gate's
+    // limits for that model; false when the estimate has not placed that model.
+    const auto against_prior = [&](std::uint32_t id, const core::Transform2& pose, double& m,
+                                   double& deg) {
+      if (!frame_estimate.count(id)) return false;
+      to_m_deg(
+          core::pose_difference(pose, core::compose(core::inverse(frame_estimate[id]), estimate)),
+          m, deg);
+      if (loop.gate_sigmas > 0.0) {
+        const Gate g = gate_of(id);
+        ld.gate_m = g.ft * kMPerFt;
+        ld.gate_deg = g.rad * 180.0 / std::numbers::pi;
+      }
+      return true;
+    };
     ld.data_set = d.index;
     std::unordered_map<std::uint32_t, Overlap> overlap;  // before this data set's update
     bool revisit = false;
@@ -402,34 +423,14 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
         pd.closest != core::model::kNoModel && models.count(pd.closest)) {
       ld.closest = pd.closest;
       ld.closest_overlap = overlap.count(pd.closest) ? overlap[pd.closest].data : 0.0;
-      const core::PoseDifference e = core::pose_difference(
-          pd.closest_pose, true_transform(d.pose, models.at(pd.closest).frame));
-      ld.closest_error_m = e.distance_ft * kMPerFt;
-      ld.closest_error_deg = e.angle_rad * 180.0 / std::numbers::pi;
-      if (frame_estimate.count(pd.closest)) {
-        const core::PoseDifference pe = core::pose_difference(
-            pd.closest_pose, core::compose(core::inverse(frame_estimate[pd.closest]), estimate));
-        ld.closest_prior_m = pe.distance_ft * kMPerFt;
-        ld.closest_prior_deg = pe.angle_rad * 180.0 / std::numbers::pi;
-        if (loop.gate_sigmas > 0.0) {
-          const Gate g = gate_of(pd.closest);
-          ld.gate_m = g.ft * kMPerFt;
-          ld.gate_deg = g.rad * 180.0 / std::numbers::pi;
-        }
-      }
+      to_m_deg(core::pose_difference(pd.closest_pose,
+                                     true_transform(d.pose, models.at(pd.closest).frame)),
+               ld.closest_error_m, ld.closest_error_deg);
+      (void)against_prior(pd.closest, pd.closest_pose, ld.closest_prior_m, ld.closest_prior_deg);
     }
     switch (pd.verdict) {
       case core::pipeline::PlaceVerdict::recognised: {
-        if (frame_estimate.count(pd.place)) {
-          const core::PoseDifference pe = core::pose_difference(
-              pd.pose, core::compose(core::inverse(frame_estimate[pd.place]), estimate));
-          ld.prior_distance_m = pe.distance_ft * kMPerFt;
-          ld.prior_heading_deg = pe.angle_rad * 180.0 / std::numbers::pi;
-          if (loop.gate_sigmas > 0.0) {
-            const Gate g = gate_of(pd.place);
-            ld.gate_m = g.ft * kMPerFt;
-            ld.gate_deg = g.rad * 180.0 / std::numbers::pi;
-          }
+        if (against_prior(pd.place, pd.pose, ld.prior_distance_m, ld.prior_heading_deg)) {
           estimate = core::compose(frame_estimate[pd.place], pd.pose);
           anchor = pd.place;
           since_anchor = {};
@@ -437,8 +438,7 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
         ld.chosen_overlap = overlap.count(pd.place) ? overlap[pd.place].data : 0.0;
         const core::PoseDifference e =
             core::pose_difference(pd.pose, true_transform(d.pose, models.at(pd.place).frame));
-        ld.position_error_m = e.distance_ft * kMPerFt;
-        ld.heading_error_deg = e.angle_rad * 180.0 / std::numbers::pi;
+        to_m_deg(e, ld.position_error_m, ld.heading_error_deg);
         ld.outcome = score_recognition(ld.chosen_overlap, e, scoring);
         if (ld.outcome == LaserOutcome::false_positive) {
           ++run.summary.false_positives;
@@ -471,8 +471,7 @@ std::expected<LaserRun, std::string> run_laser_log(const std::string& log_name,
           ld.chosen_overlap = overlap[pd.place].data;
           const core::PoseDifference e = core::pose_difference(
               pd.match.robot_pose, true_transform(d.pose, models.at(pd.place).frame));
-          ld.position_error_m = e.distance_ft * kMPerFt;
-          ld.heading_error_deg = e.angle_rad * 180.0 / std::numbers::pi;
+          to_m_deg(e, ld.position_error_m, ld.heading_error_deg);
         }
         ++run.summary.ambiguous;
         break;
