@@ -312,9 +312,12 @@ TEST_CASE("benchmark: one 8-view 288x227 data set from images to the floor grid"
     }
     const double t0 = now_ms();
     rotations.push_back(core::features::measure_closing_rotation(
-        rotations, a.features.previous_image_edges.items(), a.features.first_image_edges.items(),
-        &a.features.previous_profile, &a.features.first_profile, rig, turn,
-        core::features::LoopClosureParams{}, a.features.interval_match_scratch()));
+        rotations,
+        core::features::TurnViewFeatures{a.features.previous_image_edges.items(),
+                                         &a.features.previous_profile, nullptr},
+        core::features::TurnViewFeatures{a.features.first_image_edges.items(),
+                                         &a.features.first_profile, nullptr},
+        rig, turn, core::features::LoopClosureParams{}, a.features.interval_match_scratch()));
     const auto closure = core::features::close_turn_loop(rotations, {});
     ok = ok && closure.has_value();
     t.closure += now_ms() - t0;
@@ -351,6 +354,28 @@ TEST_CASE("benchmark: one 8-view 288x227 data set from images to the floor grid"
       last_closure.measured, last_closure.steps);
   CHECK(turn_total > 0.0);
   CHECK(edges_measured > 0);
+  // The weak pass (BareViewParams: run only for the two views of a step with a bare view),
+  // timed here on each of the sequence's left images (the worst case: every view needs it).
+  std::vector<double> bare_ms;
+  std::uint32_t bare_crossings = 0;
+  for (int i = 0; i < runs; ++i) {
+    for (const sim::world::RenderedView& v : *turn_views) {
+      const double t0 = now_ms();
+      const auto weak = core::features::build_weak_profile(
+          v.left.view(), matcher.edge_params(), turn.bare, ws, rig, turn.profile,
+          a.features.weak_points, a.features.weak_contours, a.features.weak_profiles[2]);
+      bare_ms.push_back(now_ms() - t0);
+      ok = ok && weak.has_value();
+      if (weak) bare_crossings = std::max(bare_crossings, *weak);
+    }
+  }
+  REQUIRE(ok);
+  std::printf(
+      "        weak-crossing profile of a view (edge stage at contrast %.1f over the left "
+      "image): %.2f ms per view (median over %zu runs of the 18 left images), at most %u "
+      "crossings voted\n",
+      static_cast<double>(turn.bare.min_contrast), median_of(bare_ms), bare_ms.size(),
+      bare_crossings);
   const std::size_t used = max_matches * sizeof(core::MatchedEdgel) +
                            a.features.data_set_edges.size() * sizeof(core::features::VerticalEdge) +
                            a.features.data_set.size() * sizeof(core::features::DataPoint);

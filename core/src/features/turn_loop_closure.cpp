@@ -57,11 +57,11 @@ Result<LoopClosure> close_turn_loop(std::span<ViewRotation> steps,
   return c;
 }
 
-ViewRotation measure_closing_rotation(
-    std::span<const ViewRotation> steps, std::span<const ImageEdge> last_edges,
-    std::span<const ImageEdge> first_edges, const ViewProfile* last_profile,
-    const ViewProfile* first_profile, const StereoRig& rig, const IntervalMatchParams& params,
-    const LoopClosureParams& closure, IntervalMatchScratch scratch) noexcept {
+ViewRotation measure_closing_rotation(std::span<const ViewRotation> steps,
+                                      const TurnViewFeatures& last, const TurnViewFeatures& first,
+                                      const StereoRig& rig, const IntervalMatchParams& params,
+                                      const LoopClosureParams& closure,
+                                      IntervalMatchScratch scratch) noexcept {
   double sum_deg = 0.0;
   double unmeasured = 0.0;
   for (const ViewRotation& s : steps) {
@@ -73,8 +73,8 @@ ViewRotation measure_closing_rotation(
   widened.odometry_tolerance_deg = window < kMaxClosingWindowDeg ? window : kMaxClosingWindowDeg;
   // A non-finite prediction (or tolerance) is measure_view_rotation_or_odometry's
   // invalid_argument.
-  return measure_view_rotation_or_odometry(last_edges, first_edges, last_profile, first_profile,
-                                           rig, closure.full_turn_deg - sum_deg, widened, scratch);
+  return measure_view_rotation_or_odometry(last, first, rig, closure.full_turn_deg - sum_deg,
+                                           widened, scratch);
 }
 
 }  // namespace marvel::core::features

@@ -1,5 +1,6 @@
 // One view's left-image edges and zero-crossing profile for the robot-turning rotation (2.3.5).
 #include "marvel/core/features/view_assembly.hpp"
+#include "marvel/core/stereo/edges.hpp"
 
 namespace marvel::core::features {
 
@@ -39,6 +40,32 @@ Result<ImageEdgeStats> build_turn_view(const stereo::StereoWorkspaceView& stereo
     }
   }
   return stats;
+}
+
+Result<std::uint32_t> build_weak_profile(ConstImageU8 left, const stereo::EdgeParams& edges,
+                                         const BareViewParams& params,
+                                         const stereo::StereoWorkspaceView& stereo,
+                                         const StereoRig& rig, const ProfileParams& profile_params,
+                                         Bounded<EdgePoint>& points,
+                                         Bounded<stereo::EdgeContour>& contours,
+                                         ViewProfile& out) noexcept {
+  stereo::EdgeParams weak = edges;
+  weak.min_contrast = params.min_contrast;
+  weak.vertical_shift_px = 0.0f;  // the left image as it is, as the matcher filters it
+  if (auto ok = stereo::EdgeDetector::validate(weak); !ok) return std::unexpected(ok.error());
+  const stereo::EdgeDetector detector(weak);
+  std::uint32_t voted = 0;
+  for (std::uint32_t s = 0; s < weak.scale_count; ++s) {
+    points.reset();
+    contours.reset();
+    auto found = detector.run(left, s, stereo.edge, stereo.right_maps, &points, &contours);
+    if (!found) return std::unexpected(found.error());
+    auto added = s == 0 ? build_view_profile(points.items(), rig, profile_params, out)
+                        : add_to_view_profile(points.items(), rig, profile_params, out);
+    if (!added) return std::unexpected(added.error());
+    voted += *added;
+  }
+  return voted;
 }
 
 }  // namespace marvel::core::features

@@ -540,6 +540,45 @@ Result<ViewRotation> measure_view_rotation_from_profiles(
   return m.rotation;
 }
 
+IntervalMatchParams weak_match_params(const IntervalMatchParams& params) noexcept {
+  IntervalMatchParams weak = params;
+  weak.profile.min_correlation = params.bare.min_correlation;
+  weak.profile.max_runner_up_ratio = params.bare.max_runner_up_ratio;
+  return weak;
+}
+
+bool is_bare_view(const ViewProfile& profile, const BareViewParams& params) noexcept {
+  return profile.points < params.max_crossings;
+}
+
+ViewRotation measure_view_rotation_or_odometry(const TurnViewFeatures& previous,
+                                               const TurnViewFeatures& current,
+                                               const StereoRig& rig, double odometry_rotation_deg,
+                                               const IntervalMatchParams& params,
+                                               IntervalMatchScratch scratch) noexcept {
+  const auto r = measure_view_rotation(previous.edges, current.edges, rig, odometry_rotation_deg,
+                                       params, scratch);
+  if (r) return *r;
+  if (r.error() != Error::not_found || previous.profile == nullptr || current.profile == nullptr) {
+    return odometry_rotation(odometry_rotation_deg, r.error());
+  }
+  ProfileMatch m = profile_match(*previous.profile, *current.profile, odometry_rotation_deg, params);
+  if (m.ok) return m.rotation;
+  if (m.why == Error::not_found && previous.weak_profile != nullptr &&
+      current.weak_profile != nullptr &&
+      (is_bare_view(*previous.profile, params.bare) || is_bare_view(*current.profile, params.bare))) {
+    m = profile_match(*previous.weak_profile, *current.weak_profile, odometry_rotation_deg,
+                      weak_match_params(params));
+    m.rotation.source = RotationSource::weak_profiles;
+    if (m.ok) return m.rotation;
+  }
+  ViewRotation fallback = odometry_rotation(odometry_rotation_deg, m.why);
+  fallback.profile_correlation = m.rotation.profile_correlation;
+  fallback.profile_runner_up = m.rotation.profile_runner_up;
+  fallback.overlap_points = m.rotation.overlap_points;
+  return fallback;
+}
+
 ViewRotation measure_view_rotation_or_odometry(std::span<const ImageEdge> previous,
                                                std::span<const ImageEdge> current,
                                                const ViewProfile* previous_profile,
@@ -547,20 +586,9 @@ ViewRotation measure_view_rotation_or_odometry(std::span<const ImageEdge> previo
                                                const StereoRig& rig, double odometry_rotation_deg,
                                                const IntervalMatchParams& params,
                                                IntervalMatchScratch scratch) noexcept {
-  const auto r =
-      measure_view_rotation(previous, current, rig, odometry_rotation_deg, params, scratch);
-  if (r) return *r;
-  if (r.error() != Error::not_found || previous_profile == nullptr || current_profile == nullptr) {
-    return odometry_rotation(odometry_rotation_deg, r.error());
-  }
-  const ProfileMatch m =
-      profile_match(*previous_profile, *current_profile, odometry_rotation_deg, params);
-  if (m.ok) return m.rotation;
-  ViewRotation fallback = odometry_rotation(odometry_rotation_deg, m.why);
-  fallback.profile_correlation = m.rotation.profile_correlation;
-  fallback.profile_runner_up = m.rotation.profile_runner_up;
-  fallback.overlap_points = m.rotation.overlap_points;
-  return fallback;
+  return measure_view_rotation_or_odometry(TurnViewFeatures{previous, previous_profile, nullptr},
+                                           TurnViewFeatures{current, current_profile, nullptr},
+                                           rig, odometry_rotation_deg, params, scratch);
 }
 
 ViewRotation measure_view_rotation_or_odometry(std::span<const ImageEdge> previous,

@@ -1,7 +1,10 @@
 // Images to floor data set: the chain of core stages (see data_set_builder.hpp).
 #include "marvel/core/pipeline/data_set_builder.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <utility>
 
 namespace marvel::core::pipeline {
 
@@ -114,6 +117,14 @@ Result<void> DataSetBuilder::begin() noexcept {
     if (!features::build_view_profile({}, rig_, t.rotation.profile, current_profile_)) {
       return std::unexpected(Error::invalid_argument);
     }
+    // The weak profiles' edge threshold and acceptance tests.
+    stereo::EdgeParams weak = params_.edges;
+    weak.min_contrast = t.rotation.bare.min_contrast;
+    if (!stereo::EdgeDetector::validate(weak) ||
+        !features::build_view_profile({}, rig_, features::weak_match_params(t.rotation).profile,
+                                      *current_weak_.profile)) {
+      return std::unexpected(Error::invalid_argument);
+    }
     features::ViewRotation full{};
     full.rotation_deg = t.closure.full_turn_deg;
     if (!features::close_turn_loop(std::span<features::ViewRotation>(&full, 1), t.closure)) {
@@ -135,6 +146,12 @@ Result<void> DataSetBuilder::begin() noexcept {
   views_ = 0;
   begun_ = true;
   placed_ = false;
+  for (WeakSlot* slot : {&first_weak_, &previous_weak_, &current_weak_}) {
+    slot->width = 0;
+    slot->height = 0;
+    slot->bare = false;
+    slot->built = false;
+  }
   return {};
 }
 
@@ -147,6 +164,7 @@ Result<void> DataSetBuilder::match(ConstImageU8 left, ConstImageU8 right) noexce
   if (!stats) return std::unexpected(stats.error());
   current_.match = *stats;
   current_.matched_edgels = static_cast<std::uint32_t>(matches_.size());
+  if (params_.turn.measure) return build_turn_view(left);
   return {};
 }
 
@@ -159,29 +177,80 @@ Result<void> DataSetBuilder::extract() noexcept {
   return {};
 }
 
-Result<void> DataSetBuilder::measure_rotation(double heading_deg) noexcept {
+Result<void> DataSetBuilder::build_turn_view(ConstImageU8 left) noexcept {
   const TurnParams& t = params_.turn;
   auto edges = features::build_turn_view(stereo_, current_.match.scales, rig_, t.image_edges,
                                          t.rotation.profile, vertical_scratch_,
                                          current_image_edges_, current_profile_);
   if (!edges) return std::unexpected(edges.error());
   current_.image_edges = *edges;
+  // The left image is kept: a step with a bare view needs the weak profiles of both views, and
+  // the next view (or the last one, for the step back to the first) may be the bare one.
+  const auto w = static_cast<std::size_t>(left.width());
+  const auto h = static_cast<std::size_t>(left.height());
+  if (w * h > current_weak_.pixels.size()) return std::unexpected(Error::capacity_exceeded);
+  for (std::size_t y = 0; y < h; ++y) {
+    const auto row = left.row(static_cast<int>(y));
+    std::copy(row.begin(), row.end(),
+              current_weak_.pixels.begin() + static_cast<std::ptrdiff_t>(y * w));
+  }
+  current_weak_.width = left.width();
+  current_weak_.height = left.height();
+  current_weak_.built = false;
+  current_weak_.bare = features::is_bare_view(current_profile_, t.rotation.bare);
+  current_.bare_view = current_weak_.bare;
+  if (views_ > 0 && (current_weak_.bare || previous_weak_.bare)) {
+    auto previous = build_weak(previous_weak_);
+    if (!previous) return std::unexpected(previous.error());
+    auto current = build_weak(current_weak_);
+    if (!current) return std::unexpected(current.error());
+    current_.weak_passes = *previous + *current;
+    current_.weak_crossings = current_weak_.profile->points;
+  }
+  return {};
+}
+
+Result<std::uint32_t> DataSetBuilder::build_weak(WeakSlot& slot) noexcept {
+  if (slot.built) return 0u;
+  auto image = make_view(std::span<const std::uint8_t>(slot.pixels), slot.width, slot.height);
+  if (!image) return std::unexpected(image.error());
+  auto weak = features::build_weak_profile(*image, params_.edges, params_.turn.rotation.bare,
+                                           stereo_, rig_, params_.turn.rotation.profile,
+                                           weak_points_, weak_contours_, *slot.profile);
+  if (!weak) return std::unexpected(weak.error());
+  slot.built = true;
+  return 1u;
+}
+
+features::TurnViewFeatures DataSetBuilder::turn_features(const Bounded<features::ImageEdge>& edges,
+                                                         const features::ViewProfile& profile,
+                                                         const WeakSlot& weak) noexcept {
+  return {edges.items(), &profile, weak.built ? weak.profile : nullptr};
+}
+
+void DataSetBuilder::measure_rotation(double heading_deg) noexcept {
   if (views_ == 0) {
     copy_edges(current_image_edges_, first_image_edges_);
     first_profile_ = current_profile_;
+    std::copy(current_weak_.pixels.begin(), current_weak_.pixels.end(),
+              first_weak_.pixels.begin());
+    first_weak_.width = current_weak_.width;
+    first_weak_.height = current_weak_.height;
+    first_weak_.bare = current_weak_.bare;
+    first_weak_.built = false;  // built from the copy if the step back to it needs it
     current_.heading_deg = 0.0;
   } else {
     current_.rotation = features::measure_view_rotation_or_odometry(
-        previous_image_edges_.items(), current_image_edges_.items(), &previous_profile_,
-        &current_profile_, rig_, heading_deg - previous_reported_deg_, t.rotation,
-        interval_scratch_);
+        turn_features(previous_image_edges_, previous_profile_, previous_weak_),
+        turn_features(current_image_edges_, current_profile_, current_weak_), rig_,
+        heading_deg - previous_reported_deg_, params_.turn.rotation, interval_scratch_);
     (void)view_rotations_.push(current_.rotation);
     current_.heading_deg = view_headings_[views_ - 1] + current_.rotation.rotation_deg;
   }
   previous_reported_deg_ = heading_deg;
   copy_edges(current_image_edges_, previous_image_edges_);
   previous_profile_ = current_profile_;
-  return {};
+  std::swap(previous_weak_, current_weak_);
 }
 
 Result<ViewReport> DataSetBuilder::add(double heading_deg) noexcept {
@@ -191,9 +260,7 @@ Result<ViewReport> DataSetBuilder::add(double heading_deg) noexcept {
   if (view_headings_.full()) return std::unexpected(Error::capacity_exceeded);
   current_.uncertain_edges = drop_uncertain(params_.max_position_uncertainty_ft, view_edges_);
   current_.heading_deg = heading_deg;
-  if (params_.turn.measure) {
-    if (auto ok = measure_rotation(heading_deg); !ok) return std::unexpected(ok.error());
-  }
+  if (params_.turn.measure) measure_rotation(heading_deg);
   // In the view's own frame until finish() places the views.
   auto added = features::add_view_to_data_set(view_edges_.items(), 0.0,
                                               static_cast<std::uint16_t>(views_), data_set_edges_);
@@ -207,9 +274,15 @@ Result<ViewReport> DataSetBuilder::add(double heading_deg) noexcept {
 void DataSetBuilder::close_loop() noexcept {
   const TurnParams& t = params_.turn;
   // The step from the last view (the previous slots) back to the first.
+  if (previous_weak_.bare || first_weak_.bare) {
+    // A failed weak pass leaves that view without a weak profile: the step falls back.
+    (void)build_weak(previous_weak_);
+    (void)build_weak(first_weak_);
+  }
   (void)view_rotations_.push(features::measure_closing_rotation(
-      view_rotations_.items(), previous_image_edges_.items(), first_image_edges_.items(),
-      &previous_profile_, &first_profile_, rig_, t.rotation, t.closure, interval_scratch_));
+      view_rotations_.items(), turn_features(previous_image_edges_, previous_profile_, previous_weak_),
+      turn_features(first_image_edges_, first_profile_, first_weak_), rig_, t.rotation, t.closure,
+      interval_scratch_));
   auto closed = features::close_turn_loop(view_rotations_.items(), t.closure);
   if (!closed) {
     // No weight for an unmeasured step (the views do not make one turn): nothing changes.

@@ -1,14 +1,13 @@
 // Robot turning in place (2.3.5) on rendered 18-view sequences: the view-to-view rotation from
 // the significant vertical edges, then the zero-crossing profiles, then the odometry; the step
 // from the last view back to the first, then the loop closure of the full turn.
-// Environment: DIAG_VISITS=<n> (trials 1..n; 1, the default, is the pipeline test's set),
-// DIAG_TURN (per step figures of the steps not measured from edges), DIAG_NOEDGES (profiles
-// only), DIAG_BIN / DIAG_SPREAD / DIAG_BANDS / DIAG_NOSIGNS / DIAG_MINPTS / DIAG_MINCORR /
-// DIAG_RATIO (ProfileParams), DIAG_DUMP="<room> visit <n>" (that sequence's left images as
-// PGM files in the working directory), DIAG_WEAK=<contrast> (views with fewer significant
-// crossings than DIAG_WEAK_BELOW, default 100, also get the profile of the crossings above that
-// lower contrast; a step left unmeasured between two such views is matched on them, accepted
-// per DIAG_WEAK_CORR / DIAG_WEAK_RATIO / DIAG_WEAK_MINPTS; docs/pipeline-accuracy.md).
+// Environment (the second test case): DIAG_FIRST_VISIT / DIAG_VISITS=<n> (trials first..n; 1
+// and 12 by default), DIAG_ROOMS=<room,room> (only those scenes), DIAG_TURN (per step figures of
+// the steps not measured from edges), DIAG_NOEDGES (profiles only), DIAG_BIN / DIAG_SPREAD /
+// DIAG_BANDS / DIAG_NOSIGNS / DIAG_MINPTS / DIAG_MINCORR / DIAG_RATIO (ProfileParams),
+// DIAG_BARE_BELOW / DIAG_BARE_CONTRAST / DIAG_BARE_CORR / DIAG_BARE_RATIO (BareViewParams;
+// DIAG_BARE_BELOW=0 turns the weak profiles off), DIAG_DUMP="<room> visit <n>" (that sequence's
+// left images as PGM files in the working directory).
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -57,8 +56,14 @@ Workspace& workspace() {
 struct TurnView {
   std::vector<ImageEdge> edges;
   std::unique_ptr<ViewProfile> profile = std::make_unique<ViewProfile>();
-  /// DIAG_WEAK: the profile of the crossings above a lower contrast (null when not built).
-  std::unique_ptr<ViewProfile> weak;
+  /// The weak-crossing profile (built for every view here; the firmware builds it only for the
+  /// steps with a bare view, the only ones that use it).
+  std::unique_ptr<ViewProfile> weak = std::make_unique<ViewProfile>();
+  bool bare = false;
+
+  [[nodiscard]] core::features::TurnViewFeatures features() const {
+    return {edges, profile.get(), weak.get()};
+  }
 };
 
 /// An 18-view robot-turning sequence: views, and per step the true and odometry increments.
@@ -129,27 +134,14 @@ TurnSequence render_sequence(const std::string& room, int visit, const core::Ste
                 w.features.vertical_edge_scratch(), w.features.current_image_edges, *view.profile)
                 .has_value());
     view.edges.assign(w.features.current_image_edges.begin(), w.features.current_image_edges.end());
-    if (const char* c = std::getenv("DIAG_WEAK"); c != nullptr) {
-      const char* below = std::getenv("DIAG_WEAK_BELOW");
-      if (view.profile->points < static_cast<std::uint32_t>(below ? std::atoi(below) : 100)) {
-        core::stereo::EdgeParams weak;
-        weak.min_contrast = static_cast<float>(std::atof(c));
-        core::stereo::MatchParams m = matcher.match_params();
-        const core::stereo::StereoMatcher wm(weak, m);
-        w.matches.clear();
-        const auto ws = wm.run(v.left.view(), v.right.view(), w.stereo, w.matches);
-        REQUIRE(ws.has_value());
-        view.weak = std::make_unique<ViewProfile>();
-        REQUIRE(core::features::build_turn_view(w.stereo.view(), ws->scales, rig,
-                                                core::features::ImageEdgeParams{}, params.profile,
-                                                w.features.vertical_edge_scratch(),
-                                                w.features.current_image_edges, *view.weak)
-                    .has_value());
-        if (std::getenv("DIAG_TURN") != nullptr) {
-          std::printf("  %s view %zu weak crossings: %u -> %u\n", t.name.c_str(), k,
-                      view.profile->points, view.weak->points);
-        }
-      }
+    view.bare = core::features::is_bare_view(*view.profile, params.bare);
+    const auto weak = core::features::build_weak_profile(
+        v.left.view(), matcher.edge_params(), params.bare, w.stereo.view(), rig, params.profile,
+        w.features.weak_points, w.features.weak_contours, *view.weak);
+    REQUIRE(weak.has_value());
+    if (view.bare && std::getenv("DIAG_TURN") != nullptr) {
+      std::printf("  %s view %zu bare: %u significant crossings, %u weak\n", t.name.c_str(), k,
+                  view.profile->points, *weak);
     }
     t.views.push_back(std::move(view));
     if (k == 0) continue;
@@ -176,6 +168,7 @@ struct Outcome {
   std::vector<double> before;    ///< Every step before the loop closure.
   std::vector<double> edges;     ///< Steps measured from the vertical edges.
   std::vector<double> profiles;  ///< Steps measured from the profiles.
+  std::vector<double> weak;      ///< Steps measured from the weak profiles (a bare view).
   std::vector<double> odometry;  ///< Steps not measured, their odometry's error.
   std::vector<double> closed;    ///< Steps not measured, after the loop closure.
   std::vector<double> single;    ///< The same, of the turns with one step not measured.
@@ -187,12 +180,11 @@ struct Outcome {
   std::vector<double> residuals;
   std::size_t steps = 0;
   std::size_t inconsistent = 0;  ///< Loop closures reported inconsistent.
-  /// DIAG_WEAK: weak-profile matches searched 10 deg off the odometry, and those accepted.
+  /// Steps with a bare view not measured from edges or profiles: their weak profiles searched
+  /// 10 deg off the odometry (the true shift outside the window), and those accepted.
   std::size_t weak_off_trials = 0;
   std::size_t weak_off_accepted = 0;
 };
-
-IntervalMatchParams weak_params(const IntervalMatchParams& params);
 
 /// The 17 steps between successive views and the step from the last view back to the first
 /// (its odometry: the full turn minus the rotations so far), then the loop closure.
@@ -211,19 +203,16 @@ void evaluate(const TurnSequence& t, const core::StereoRig& rig, const IntervalM
     const TurnView& a = t.views[s];
     const TurnView& b = t.views[(s + 1) % n];
     const double odometry = s + 1 < n ? t.odometry[s] : 360.0 - used_sum;
-    const ViewRotation r0 =
+    const ViewRotation r =
         s + 1 < n ? core::features::measure_view_rotation_or_odometry(
-                        a.edges, b.edges, a.profile.get(), b.profile.get(), rig, odometry, params,
+                        a.features(), b.features(), rig, odometry, params,
                         workspace().features.interval_match_scratch())
                   : core::features::measure_closing_rotation(
-                        rotations, a.edges, b.edges, a.profile.get(), b.profile.get(), rig, params,
-                        LoopClosureParams{}, workspace().features.interval_match_scratch());
-    ViewRotation r = r0;
-    if (!r.measured && a.weak && b.weak) {
-      // DIAG_WEAK: the weak crossings' profiles, with their own acceptance tests.
-      const IntervalMatchParams weak = weak_params(params);
-      const auto m =
-          core::features::measure_view_rotation_from_profiles(*a.weak, *b.weak, odometry, weak);
+                        rotations, a.features(), b.features(), rig, params, LoopClosureParams{},
+                        workspace().features.interval_match_scratch());
+    if ((a.bare || b.bare) && r.source != RotationSource::edges &&
+        r.source != RotationSource::profiles) {
+      const IntervalMatchParams weak = core::features::weak_match_params(params);
       if (diag) {
         IntervalMatchParams open = weak;
         open.profile.min_overlap_points = 0.0;
@@ -233,16 +222,13 @@ void evaluate(const TurnSequence& t, const core::StereoRig& rig, const IntervalM
             core::features::measure_view_rotation_from_profiles(*a.weak, *b.weak, odometry, open);
         if (raw) {
           std::printf(
-              "  %s step %2zu weak profiles: overlap %.0f correlation %.3f runner-up "
-              "%.3f |error| %.3f%s\n",
+              "  %s step %2zu weak profiles: overlap %.0f correlation %.3f runner-up %.3f "
+              "|error| %.3f%s\n",
               t.name.c_str(), s, raw->overlap_points, raw->profile_correlation,
               raw->profile_runner_up, std::fabs(raw->rotation_deg - truth[s]),
-              m ? " ACCEPTED" : "");
+              r.source == RotationSource::weak_profiles ? " ACCEPTED" : "");
         }
       }
-      if (m) r = *m;
-      // The same pair searched 10 deg off the odometry (the true shift outside the window):
-      // every acceptance is a false measurement.
       for (const double off : {-10.0, 10.0}) {
         ++o.weak_off_trials;
         if (core::features::measure_view_rotation_from_profiles(*a.weak, *b.weak, odometry + off,
@@ -276,8 +262,9 @@ void evaluate(const TurnSequence& t, const core::StereoRig& rig, const IntervalM
     if (s + 1 < n) o.odometry_alone.push_back(std::fabs(t.odometry[s] - t.truth[s]));
     if (r.source == RotationSource::edges) o.edges.push_back(e);
     if (r.source == RotationSource::profiles) o.profiles.push_back(e);
+    if (r.source == RotationSource::weak_profiles) o.weak.push_back(e);
     if (r.source == RotationSource::odometry) o.odometry.push_back(e);
-    if (diag && r.source != RotationSource::edges) {
+    if (diag && r.source != RotationSource::edges && r.source != RotationSource::weak_profiles) {
       // The profile match without its acceptance tests, to see what they refuse.
       IntervalMatchParams open = params;
       open.profile.min_overlap_points = 0.0;
@@ -317,10 +304,7 @@ void evaluate(const TurnSequence& t, const core::StereoRig& rig, const IntervalM
   }
   if (diag) {
     for (std::size_t s = 0; s < n; ++s) {
-      if (rotations[s].source == RotationSource::edges ||
-          rotations[s].source == RotationSource::profiles) {
-        continue;
-      }
+      if (rotations[s].measured) continue;
       std::printf("  %s step %2zu after the loop closure: error %+.3f (odometry %+.3f)\n",
                   t.name.c_str(), s, rotations[s].rotation_deg - truth[s],
                   s + 1 < n ? t.odometry[s] - truth[s] : 0.0);
@@ -339,6 +323,7 @@ void merge(const Outcome& from, Outcome& into) {
   add(from.before, into.before);
   add(from.edges, into.edges);
   add(from.profiles, into.profiles);
+  add(from.weak, into.weak);
   add(from.odometry, into.odometry);
   add(from.closed, into.closed);
   add(from.single, into.single);
@@ -354,26 +339,27 @@ void merge(const Outcome& from, Outcome& into) {
 
 /// Profile matches of views that do not overlap (k and k + 3, 6 or 9: 60 to 180 deg apart, the
 /// field of view is 50 deg) offered as successive views: every acceptance is a false
-/// measurement.
+/// measurement. `weak`: the weak profiles, of the pairs with a bare view.
 std::size_t false_acceptances(const TurnSequence& t, const IntervalMatchParams& params,
                               std::size_t& trials, bool weak = false) {
   std::size_t accepted = 0;
   for (const std::size_t apart : {3u, 6u, 9u}) {
     for (std::size_t k = 0; k + apart < t.views.size(); ++k) {
-      const ViewProfile* a = weak ? t.views[k].weak.get() : t.views[k].profile.get();
-      const ViewProfile* b =
-          weak ? t.views[k + apart].weak.get() : t.views[k + apart].profile.get();
-      if (a == nullptr || b == nullptr) continue;
+      const TurnView& va = t.views[k];
+      const TurnView& vb = t.views[k + apart];
+      if (weak && !va.bare && !vb.bare) continue;
+      const ViewProfile& a = weak ? *va.weak : *va.profile;
+      const ViewProfile& b = weak ? *vb.weak : *vb.profile;
       ++trials;
-      const auto r = core::features::measure_view_rotation_from_profiles(*a, *b, 20.0, params);
+      const auto r = core::features::measure_view_rotation_from_profiles(a, b, 20.0, params);
       if (!r) continue;
       ++accepted;
       if (std::getenv("DIAG_TURN") != nullptr) {
         std::printf(
-            "  false acceptance %s views %zu, %zu: overlap %.0f, correlation %.3f, runner-up "
+            "  false acceptance%s %s views %zu, %zu: overlap %.0f, correlation %.3f, runner-up "
             "%.3f\n",
-            t.name.c_str(), k, k + apart, r->overlap_points, r->profile_correlation,
-            r->profile_runner_up);
+            weak ? " (weak)" : "", t.name.c_str(), k, k + apart, r->overlap_points,
+            r->profile_correlation, r->profile_runner_up);
       }
     }
   }
@@ -383,7 +369,8 @@ std::size_t false_acceptances(const TurnSequence& t, const IntervalMatchParams& 
 void print(const char* what, const Outcome& o) {
   std::printf(
       "[turn] %s: %zu steps (the last back to the first view): %zu from edges (|error| median "
-      "%.3f, max %.3f deg), %zu from profiles (median %.3f, max %.3f), %zu not measured "
+      "%.3f, max %.3f deg), %zu from profiles (median %.3f, max %.3f), %zu from weak "
+      "profiles (max %.3f), %zu not measured "
       "(odometry max %.3f, after the loop closure max %.3f, alone in their turn %zu, max %.3f); "
       "all steps median %.3f, max %.3f deg "
       "(before the loop closure max %.3f); view headings max %.3f deg (of views with edges %.3f); "
@@ -391,22 +378,11 @@ void print(const char* what, const Outcome& o) {
       "%zu fully measured turns max %.3f deg, %zu inconsistent; odometry alone median %.3f, max "
       "%.3f deg\n",
       what, o.steps, o.edges.size(), median(o.edges), max_of(o.edges), o.profiles.size(),
-      median(o.profiles), max_of(o.profiles), o.odometry.size(), max_of(o.odometry),
+      median(o.profiles), max_of(o.profiles), o.weak.size(), max_of(o.weak), o.odometry.size(),
+      max_of(o.odometry),
       max_of(o.closed), o.single.size(), max_of(o.single), median(o.all), max_of(o.all),
       max_of(o.before), max_of(o.headings), max_of(o.headings_with_edges), o.residuals.size(),
       max_of(o.residuals), o.inconsistent, median(o.odometry_alone), max_of(o.odometry_alone));
-}
-
-/// DIAG_WEAK: the weak profiles' acceptance tests (DIAG_WEAK_CORR, _RATIO, _MINPTS).
-IntervalMatchParams weak_params(const IntervalMatchParams& params) {
-  IntervalMatchParams weak = params;
-  if (const char* v = std::getenv("DIAG_WEAK_CORR"); v != nullptr)
-    weak.profile.min_correlation = std::atof(v);
-  if (const char* v = std::getenv("DIAG_WEAK_RATIO"); v != nullptr)
-    weak.profile.max_runner_up_ratio = std::atof(v);
-  if (const char* v = std::getenv("DIAG_WEAK_MINPTS"); v != nullptr)
-    weak.profile.min_overlap_points = std::atof(v);
-  return weak;
 }
 
 IntervalMatchParams params_from_environment() {
@@ -423,75 +399,108 @@ IntervalMatchParams params_from_environment() {
   if (const char* v = std::getenv("DIAG_RATIO"); v != nullptr)
     p.profile.max_runner_up_ratio = std::atof(v);
   if (std::getenv("DIAG_NOEDGES") != nullptr) p.min_matched_edges = 100000;
+  if (const char* v = std::getenv("DIAG_BARE_BELOW"); v != nullptr)
+    p.bare.max_crossings = static_cast<std::uint32_t>(std::atoi(v));
+  if (const char* v = std::getenv("DIAG_BARE_CONTRAST"); v != nullptr)
+    p.bare.min_contrast = static_cast<float>(std::atof(v));
+  if (const char* v = std::getenv("DIAG_BARE_CORR"); v != nullptr)
+    p.bare.min_correlation = std::atof(v);
+  if (const char* v = std::getenv("DIAG_BARE_RATIO"); v != nullptr)
+    p.bare.max_runner_up_ratio = std::atof(v);
   return p;
 }
 
-}  // namespace
+/// Every step of trials first..last of the five scenes (DIAG_ROOMS: only those), printed per
+/// sequence, per trial and in all.
+struct TurnRun {
+  Outcome total;
+  std::size_t false_trials = 0;
+  std::size_t false_accepted = 0;
+  std::size_t weak_false_trials = 0;
+  std::size_t weak_false_accepted = 0;
+};
 
-TEST_CASE("robot turning in place: every step of the 18-view sequences within the issue's bars",
-          "[turn]") {
+TurnRun run_turns(int first, int last) {
   const core::StereoRig rig = sim::world::thesis_rig();
   const IntervalMatchParams params = params_from_environment();
-  int visits = 1;
-  if (const char* v = std::getenv("DIAG_VISITS"); v != nullptr) visits = std::max(1, std::atoi(v));
-  Outcome total;
-  std::size_t false_accepted = 0;
-  std::size_t false_trials = 0;
-  std::size_t weak_false_accepted = 0;
-  std::size_t weak_false_trials = 0;
-  for (int visit = 1; visit <= visits; ++visit) {
+  const char* only = std::getenv("DIAG_ROOMS");
+  TurnRun run;
+  for (int visit = first; visit <= last; ++visit) {
     Outcome all;
     for (const char* room : {"room913", "room914", "room915", "room9pr", "corridor9"}) {
+      if (only != nullptr && std::string(only).find(room) == std::string::npos) continue;
       const TurnSequence t = render_sequence(room, visit, rig, params);
       Outcome o;
       evaluate(t, rig, params, o);
       print(t.name.c_str(), o);
-      false_accepted += false_acceptances(t, params, false_trials);
-      weak_false_accepted += false_acceptances(t, weak_params(params), weak_false_trials, true);
+      run.false_accepted += false_acceptances(t, params, run.false_trials);
+      run.weak_false_accepted += false_acceptances(t, core::features::weak_match_params(params),
+                                                   run.weak_false_trials, true);
       merge(o, all);
-      merge(o, total);
+      merge(o, run.total);
     }
     print(("visit " + std::to_string(visit)).c_str(), all);
   }
-  print("all", total);
+  print("all", run.total);
   std::printf("[turn] views that do not overlap: %zu of %zu profile matches accepted\n",
-              false_accepted, false_trials);
-  if (total.weak_off_trials > 0) {
-    std::printf("[turn] weak profiles searched 10 deg off the odometry: %zu of %zu accepted\n",
-                total.weak_off_accepted, total.weak_off_trials);
-  }
-  if (weak_false_trials > 0) {
-    std::printf("[turn] weak profiles of views that do not overlap: %zu of %zu matches accepted\n",
-                weak_false_accepted, weak_false_trials);
-  }
-  REQUIRE(total.steps == static_cast<std::size_t>(visits) * 5u * 18u);
-  // Issue goal: the rotation used within 0.5 deg of the truth (median) and 1.5 deg (max).
-  // Visit 1 (the pipeline test's sequences; 90 steps, the 18th from the last view back to the
-  // first): 65 steps from the edges (max 0.142 deg), 20 from the profiles (max 0.036), 5 not
-  // measured (four corridor steps along a bare wall, one room 913 step whose profiles
-  // correlate 0.37; odometry max 1.492). The loop closure makes the room 913 step exact to
-  // 0.124 deg and the corridor's four share their residual (max 1.130); all steps median
-  // 0.015, max 1.130 deg; headings of the views with edges max 1.084 deg. Visits 1-6
-  // (DIAG_VISITS=6, 540 steps): measured max 0.160 (edges) and 0.074 (profiles), 31 not
-  // measured, after the closure max 1.677 deg (runs of three or four corridor steps with no
-  // crossings to match: only their sum is known), headings of views with edges max 1.084;
-  // the 23 fully measured turns close to within 0.140 deg. The bars below keep about a factor
-  // of two over the measured figures, and 0.17 deg over visit 1's maximum.
+              run.false_accepted, run.false_trials);
+  std::printf(
+      "[turn] weak profiles (pairs with a bare view): of views that do not overlap %zu of %zu "
+      "accepted; searched 10 deg off the odometry %zu of %zu accepted\n",
+      run.weak_false_accepted, run.weak_false_trials, run.total.weak_off_accepted,
+      run.total.weak_off_trials);
+  return run;
+}
+
+/// The checks every set of trials passes: the issue's bars (median 0.5 deg, max 1.5 deg after
+/// the loop closure), the measured sources' accuracy, and no false measurement. Measured over
+/// trials 1-12 (1080 steps, the 18th of each turn from the last view back to the first): 819
+/// steps from edges (max 0.223 deg), 198 from profiles (max 0.074), 59 from weak profiles (max
+/// 0.143), 4 not measured, each alone in its turn (after the loop closure max 0.206); all steps
+/// median 0.014, max 0.223 deg; the fully measured turns close to within 0.467 deg (corridor
+/// trial 10: the sum of 18 measured errors). Without the weak profiles (DIAG_BARE_BELOW=0) 33
+/// steps are not measured, in runs of up to four along the corridor's bare wall, and the max
+/// after the loop closure is 2.356 deg. The bars keep about a factor of 1.3-2 over these.
+void check_turns(const TurnRun& run, int trials) {
+  const Outcome& total = run.total;
   CHECK(median(total.all) <= 0.05);
   CHECK(max_of(total.edges) <= 0.25);
   CHECK(max_of(total.profiles) <= 0.15);
   CHECK(median(total.profiles) <= 0.05);
-  CHECK(total.odometry.size() <= static_cast<std::size_t>(visits) * 7u);
-  CHECK(total.edges.size() + total.profiles.size() >= static_cast<std::size_t>(visits) * 83u);
+  CHECK(max_of(total.weak) <= 0.3);
   CHECK(max_of(total.single) <= 0.3);
-  CHECK(max_of(total.residuals) <= 0.3);
+  CHECK(max_of(total.residuals) <= 0.6);
   CHECK(total.inconsistent == 0);
-  CHECK(max_of(total.headings_with_edges) <= 1.3);
-  CHECK(max_of(total.all) <= 2.0);
-  if (visits == 1) {
-    CHECK(total.single.size() == 1);
-    CHECK(max_of(total.all) <= 1.3);
-  }
-  // Views 60 to 180 deg apart share nothing: the profile match must refuse them (none today).
-  CHECK(false_accepted * 100u <= false_trials);
+  CHECK(total.edges.size() + total.profiles.size() + total.weak.size() >=
+        static_cast<std::size_t>(trials) * 85u);
+  CHECK(max_of(total.all) <= 1.5);
+  // Views 60 to 180 deg apart share nothing, nor does a window 10 deg off the odometry: the
+  // profile matches must refuse them (significant crossings: at most 1 %; weak ones: none).
+  CHECK(run.false_accepted * 100u <= run.false_trials);
+  CHECK(run.weak_false_accepted == 0u);
+  CHECK(total.weak_off_accepted == 0u);
+}
+
+}  // namespace
+
+
+TEST_CASE("robot turning in place: visit 1 of the five scenes (the pipeline test's sequences)",
+          "[turn]") {
+  const TurnRun run = run_turns(1, 1);
+  REQUIRE(run.total.steps == 5u * 18u);
+  check_turns(run, 1);
+  CHECK(max_of(run.total.all) <= 0.3);
+  CHECK(max_of(run.total.headings_with_edges) <= 0.3);
+}
+
+TEST_CASE("robot turning in place: trials 1-12 of the five scenes within the issue's bars",
+          "[turn]") {
+  int first = 1;
+  int last = 12;
+  if (const char* v = std::getenv("DIAG_FIRST_VISIT"); v != nullptr) first = std::atoi(v);
+  if (const char* v = std::getenv("DIAG_VISITS"); v != nullptr) last = std::atoi(v);
+  first = std::max(1, first);
+  last = std::max(first, last);
+  const TurnRun run = run_turns(first, last);
+  check_turns(run, last - first + 1);
 }

@@ -305,7 +305,9 @@ const TurnVisit& turn_visit() {
 
 }  // namespace
 
-TEST_CASE("robot turning: rotations from edges, then profiles, then the loop closure, no heap",
+TEST_CASE(
+    "robot turning: rotations from edges, then profiles, then bare views' weak profiles, then the "
+    "loop closure, no heap",
           "[pipeline]") {
   const core::StereoRig rig = sim::world::thesis_rig();
   auto params = core::pipeline::data_set_params_for(rig, 1.0);
@@ -315,13 +317,20 @@ TEST_CASE("robot turning: rotations from edges, then profiles, then the loop clo
   REQUIRE(visit.views.size() == 18);
   core::pipeline::DataSetBuilder b(arena(), rig, *params);
   // Each view at its odometry's heading.
+  std::size_t bare_views = 0;
+  std::uint32_t min_bare_crossings = 0xFFFFFFFFu;
   const auto build_turn = [&] {
+    bare_views = 0;
     if (!b.begin()) return false;
     for (std::size_t k = 0; k < visit.views.size(); ++k) {
       if (!b.match(visit.views[k].left.view(), visit.views[k].right.view())) return false;
       if (!b.extract()) return false;
       const auto report = b.add(visit.plan.views[k].reported_deg);
       if (!report) return false;
+      if (report->bare_view) {
+        ++bare_views;
+        min_bare_crossings = std::min(min_bare_crossings, report->weak_crossings);
+      }
       if (k > 0 && report->rotation.rotation_deg != b.view_rotations().back().rotation_deg) {
         return false;
       }
@@ -334,7 +343,7 @@ TEST_CASE("robot turning: rotations from edges, then profiles, then the loop clo
   REQUIRE(b.view_rotations().size() == 18);
   REQUIRE(b.view_headings().size() == 18);
   // Per step (the last from view 17 back to view 0) the error of the rotation used.
-  int from_edges = 0, from_profiles = 0, closed = 0;
+  int from_edges = 0, from_profiles = 0, from_bare = 0, closed = 0;
   double max_measured = 0.0, max_closed = 0.0, max_heading = 0.0, max_odometry = 0.0;
   for (std::size_t s = 0; s < 18; ++s) {
     const double truth = s + 1 < 18
@@ -345,6 +354,7 @@ TEST_CASE("robot turning: rotations from edges, then profiles, then the loop clo
     switch (r.source) {
       case core::features::RotationSource::edges: ++from_edges; break;
       case core::features::RotationSource::profiles: ++from_profiles; break;
+      case core::features::RotationSource::weak_profiles: ++from_bare; break;
       case core::features::RotationSource::loop_closure: ++closed; break;
       case core::features::RotationSource::odometry: break;
     }
@@ -360,14 +370,17 @@ TEST_CASE("robot turning: rotations from edges, then profiles, then the loop clo
   }
   std::printf(
       "[pipeline] robot turning, corridor 9 visit 1: %d steps from edges, %d from profiles, %d "
-      "by the loop closure (residual %.3f deg); |error| measured max %.3f, closed max %.3f, "
+      "from weak profiles (%zu bare views, at least %u weak crossings each), %d by "
+      "the loop closure (residual %.3f deg); |error| measured max %.3f, closed max %.3f, "
       "odometry alone max %.3f; view headings max %.3f deg\n",
-      from_edges, from_profiles, closed, b.loop_closure().residual_deg, max_measured, max_closed,
-      max_odometry, max_heading);
+      from_edges, from_profiles, from_bare, bare_views, min_bare_crossings, closed,
+      b.loop_closure().residual_deg, max_measured, max_closed, max_odometry, max_heading);
   CHECK(from_edges >= 3);
   CHECK(from_profiles >= 3);
-  CHECK(closed >= 1);
-  CHECK(from_edges + from_profiles + closed == 18);
+  CHECK(from_bare >= 1);
+  CHECK(bare_views >= 2);
+  CHECK(min_bare_crossings >= 1000u);
+  CHECK(from_edges + from_profiles + from_bare + closed == 18);
   CHECK(b.loop_closure().consistent);
   CHECK(b.loop_closure().corrected == static_cast<std::uint32_t>(closed));
   CHECK(b.loop_closure().steps == 18);
@@ -404,7 +417,7 @@ TEST_CASE("robot turning: rotations from edges, then profiles, then the loop clo
     CHECK(open.view_headings()[s + 1] == Approx(heading).margin(1e-9));
     if (open.view_rotations()[s].source == core::features::RotationSource::odometry) ++odometry;
   }
-  CHECK(odometry == closed);
+  CHECK(odometry == closed - (b.view_rotations()[17].measured ? 0 : 1));
 
   // A view without matcher scales gives no edges and an empty profile; more scales than the
   // workspace has are an error.

@@ -10,7 +10,9 @@
 #include "marvel/core/error.hpp"
 #include "marvel/core/features/geometry.hpp"
 #include "marvel/core/features/vertical_edges.hpp"
+#include "marvel/core/image.hpp"
 #include "marvel/core/rig.hpp"
+#include "marvel/core/stereo/edges.hpp"
 #include "marvel/core/stereo/matcher.hpp"
 #include "marvel/core/stereo_types.hpp"
 
@@ -64,6 +66,26 @@ struct ProfileParams {
   double peak_separation_deg = 1.0;
 };
 
+/// Bare views (robot turning, 2.3.5): a left image facing a blank wall has too few significant
+/// zero crossings for either match. A step with a bare view at either end that neither match
+/// measured is matched on the two views' weak-crossing profiles (the edge stage again at a lower
+/// contrast threshold), with their own acceptance tests. Between two textured views weak
+/// crossings are not used: their texture correlates across unrelated views (up to 0.42 between
+/// rooms' views 60-180 deg apart). Not in the thesis; docs/pipeline-accuracy.md gives the
+/// measurements.
+struct BareViewParams {
+  /// A view whose profile (ProfileParams) has fewer voting crossings than this is bare; 0
+  /// turns the weak profiles off.
+  std::uint32_t max_crossings = 400;
+  /// Edge contrast threshold of the weak pass, grey levels (stereo::EdgeParams::min_contrast;
+  /// the significant crossings' threshold is 4).
+  float min_contrast = 1.5f;
+  /// The weak profiles' match: ProfileParams::min_correlation and max_runner_up_ratio instead
+  /// of the significant profiles' (min_overlap_points and the rest are shared).
+  double min_correlation = 0.12;
+  double max_runner_up_ratio = 0.4;
+};
+
 /// Parameters of the view-rotation measurement (2.3.5; the thesis gives no values).
 struct IntervalMatchParams {
   /// The measured rotation lies within this of the odometry's rough rotation (wheel slip).
@@ -92,12 +114,17 @@ struct IntervalMatchParams {
   /// The zero-crossing profile match (measure_view_rotation_from_profiles), searched over the
   /// same odometry_tolerance_deg.
   ProfileParams profile;
+  /// The weak-crossing profiles of steps with a bare view (measure_view_rotation_or_odometry
+  /// with TurnViewFeatures).
+  BareViewParams bare;
 };
 
 /// Where a view rotation came from.
 enum class RotationSource : std::uint8_t {
   edges,     ///< Interval matching of significant vertical edges.
   profiles,  ///< Correlation of the zero-crossing profiles.
+  /// Correlation of the weak-crossing profiles of a step with a bare view (BareViewParams).
+  weak_profiles,
   odometry,  ///< Not measured: the odometry's rotation.
   /// Not measured: the odometry's rotation rescaled so that the steps of a full turn sum to the
   /// full turn (close_turn_loop).
@@ -147,6 +174,16 @@ struct ViewProfile {
   std::uint32_t points_border = 0;      ///< Within border_margin_px of the border (no vote).
   /// weight[channel * kMaxBins + bin].
   std::array<float, kMaxBins * kMaxChannels> weight{};
+};
+
+/// What one view gives the robot-turning measurement: its left image's significant vertical
+/// edges (build_turn_view), its zero-crossing profile (null: edges only) and the profile of its
+/// weak crossings (build_weak_profile; null when not built: the firmware builds it only for the
+/// views of a step with a bare view).
+struct TurnViewFeatures {
+  std::span<const ImageEdge> edges;
+  const ViewProfile* profile = nullptr;
+  const ViewProfile* weak_profile = nullptr;
 };
 
 /// One candidate pairing of a previous-image edge with a current-image edge.
@@ -228,6 +265,27 @@ struct IntervalMatchScratch {
     const ImageEdgeParams& edge_params, const ProfileParams& profile_params,
     VerticalEdgeScratch scratch, Bounded<ImageEdge>& edges, ViewProfile& profile) noexcept;
 
+/// The weak profiles' match parameters: `params` with BareViewParams' acceptance tests.
+[[nodiscard]] IntervalMatchParams weak_match_params(const IntervalMatchParams& params) noexcept;
+
+/// True when a view whose zero-crossing profile is `profile` is bare (BareViewParams): fewer
+/// voting crossings than params.max_crossings.
+[[nodiscard]] bool is_bare_view(const ViewProfile& profile, const BareViewParams& params) noexcept;
+
+/// The profile of a view's weak crossings: the edge stage again over the left image `left`
+/// with `edges` at params.min_contrast, every scale of `edges`, each scale's crossings into
+/// `points` / `contours` (cleared per scale; overflow counted there, the crossings that fit
+/// still vote) and then into `out` (build_view_profile, add_to_view_profile). The filter planes
+/// `stereo.edge` and the right-image maps `stereo.right_maps` are its scratch: after a matcher
+/// run the left image's contours, maps and disparities stay as the matcher left them. Returns
+/// the crossings that voted. Errors: invalid_argument (parameters, rig), capacity_exceeded (an
+/// image larger than the workspace), and those of the profile.
+[[nodiscard]] Result<std::uint32_t> build_weak_profile(
+    ConstImageU8 left, const stereo::EdgeParams& edges, const BareViewParams& params,
+    const stereo::StereoWorkspaceView& stereo, const StereoRig& rig,
+    const ProfileParams& profile_params, Bounded<EdgePoint>& points,
+    Bounded<stereo::EdgeContour>& contours, ViewProfile& out) noexcept;
+
 /// Measures the rotation between two views from their zero-crossing profiles (built with the
 /// same rig and parameters): the shift within odometry_tolerance_deg of the odometry's rotation
 /// that maximises the normalised (zero-mean) correlation of the two profiles over their overlap,
@@ -253,8 +311,18 @@ struct IntervalMatchScratch {
 
 /// The rotation the firmware uses for a robot turning in place: the interval match of the
 /// significant vertical edges; when it finds too few, the profile match of the zero-crossing
-/// profiles (when both are given); when neither measures, the odometry (`measured` false,
-/// `source` odometry, `why` the last reason, the profile figures of the refused match kept).
+/// profiles (when both are given); when that refuses, either view is bare and both weak
+/// profiles are given, the match of the weak profiles with BareViewParams' acceptance tests;
+/// when none measures, the odometry (`measured` false, `source` odometry, `why` the last reason, the
+/// last refused profile match's figures kept).
+[[nodiscard]] ViewRotation measure_view_rotation_or_odometry(const TurnViewFeatures& previous,
+                                                             const TurnViewFeatures& current,
+                                                             const StereoRig& rig,
+                                                             double odometry_rotation_deg,
+                                                             const IntervalMatchParams& params,
+                                                             IntervalMatchScratch scratch) noexcept;
+
+/// The same without weak profiles.
 [[nodiscard]] ViewRotation measure_view_rotation_or_odometry(
     std::span<const ImageEdge> previous, std::span<const ImageEdge> current,
     const ViewProfile* previous_profile, const ViewProfile* current_profile, const StereoRig& rig,
@@ -309,16 +377,18 @@ struct LoopClosure {
                                                   const LoopClosureParams& params) noexcept;
 
 /// The step from the last view of a full turn back to the first, measured as
-/// measure_view_rotation_or_odometry does (last view's edges and profile as the previous ones,
-/// the first view's as the current ones). Its odometry rotation is full_turn_deg minus the
+/// measure_view_rotation_or_odometry does (the last view as the previous one, the first view as
+/// the current one). Its odometry rotation is full_turn_deg minus the
 /// rotations of `steps` (the turn's steps so far), and its search window
 /// odometry_tolerance_deg x sqrt(1 + the unmeasured steps among them) (at most 45 deg): their
 /// odometry errors add up in that prediction. Not measured: `rotation_deg` is that prediction,
 /// `measured` false (invalid_argument in `why` for non-finite steps or bad parameters).
-[[nodiscard]] ViewRotation measure_closing_rotation(
-    std::span<const ViewRotation> steps, std::span<const ImageEdge> last_edges,
-    std::span<const ImageEdge> first_edges, const ViewProfile* last_profile,
-    const ViewProfile* first_profile, const StereoRig& rig, const IntervalMatchParams& params,
-    const LoopClosureParams& closure, IntervalMatchScratch scratch) noexcept;
+[[nodiscard]] ViewRotation measure_closing_rotation(std::span<const ViewRotation> steps,
+                                                   const TurnViewFeatures& last,
+                                                   const TurnViewFeatures& first,
+                                                   const StereoRig& rig,
+                                                   const IntervalMatchParams& params,
+                                                   const LoopClosureParams& closure,
+                                                   IntervalMatchScratch scratch) noexcept;
 
 }  // namespace marvel::core::features

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 
 #include "marvel/core/bounded.hpp"
 #include "marvel/core/capacity.hpp"
@@ -59,6 +60,15 @@ struct FeaturesWorkspace {
   ViewProfile first_profile{};
   ViewProfile previous_profile{};
   ViewProfile current_profile{};
+  /// Robot turning, steps with a bare view (BareViewParams): the weak pass' crossings of one
+  /// scale at a time, and for three views (the first, previous and current one) a copy of the
+  /// left image and its weak-crossing profile (built only when a step needs it).
+  FixedVector<EdgePoint, P.max_edge_points> weak_points;
+  FixedVector<stereo::EdgeContour, P.max_contours> weak_contours;
+  static constexpr std::size_t kImagePixels =
+      static_cast<std::size_t>(P.max_image_width) * static_cast<std::size_t>(P.max_image_height);
+  std::array<std::array<std::uint8_t, kImagePixels>, 3> turn_left_images{};
+  std::array<ViewProfile, 3> weak_profiles{};
   /// Per view of one data set: the heading the caller gave (turntable position or odometry)
   /// and the rotation from the previous view (the last one: from the last view to the first).
   FixedVector<double, P.max_views> view_headings;

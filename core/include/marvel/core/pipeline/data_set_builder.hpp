@@ -39,7 +39,8 @@ struct TurnParams {
   /// Off (turntable): each view's heading is the one add() is given. On: add() is given the
   /// odometry's heading, and the rotation from the previous view is measured from the
   /// significant vertical edges of the two left images, else from their zero-crossing profiles,
-  /// else left to the odometry (features::measure_view_rotation_or_odometry); finish() closes
+  /// else, for a step with a bare view, from the two views' weak-crossing profiles
+  /// (rotation.bare), else left to the odometry (features::measure_view_rotation_or_odometry); finish() closes
   /// the loop (close_loop) and places every view at the sum of the rotations before it.
   bool measure = false;
   /// The views cover one full turn (the board's views x step_angle_deg = 360): finish() also
@@ -101,6 +102,12 @@ struct ViewReport {
   /// `measured` false), and the image edges of the view's left image.
   features::ViewRotation rotation{0.0, false, features::RotationSource::odometry};
   features::ImageEdgeStats image_edges{};
+  /// TurnParams::measure: the view's left image is bare (features::is_bare_view); the weak
+  /// passes match() ran (this view's and, when the previous view had none, the previous one's)
+  /// and the crossings that voted in this view's weak profile (0 when not built).
+  bool bare_view = false;
+  std::uint32_t weak_passes = 0;
+  std::uint32_t weak_crossings = 0;
 };
 
 /// Builds one data set in an arena's storage. Usage: begin(); for each view match(),
@@ -128,6 +135,11 @@ class DataSetBuilder {
         first_profile_(arena.features.first_profile),
         previous_profile_(arena.features.previous_profile),
         current_profile_(arena.features.current_profile),
+        weak_points_(arena.features.weak_points),
+        weak_contours_(arena.features.weak_contours),
+        first_weak_{arena.features.turn_left_images[0], &arena.features.weak_profiles[0]},
+        previous_weak_{arena.features.turn_left_images[1], &arena.features.weak_profiles[1]},
+        current_weak_{arena.features.turn_left_images[2], &arena.features.weak_profiles[2]},
         view_headings_(arena.features.view_headings),
         view_rotations_(arena.features.view_rotations),
         data_set_edges_(arena.features.data_set_edges),
@@ -138,14 +150,17 @@ class DataSetBuilder {
   /// (including a negative or non-finite max_position_uncertainty_ft).
   [[nodiscard]] Result<void> begin() noexcept;
 
-  /// Step 1 of a view: matches the pair (Ch. 3) into the arena's match list.
+  /// Step 1 of a view: matches the pair (Ch. 3) into the arena's match list. With
+  /// TurnParams::measure also the left image's edges and profile for the rotation measurement
+  /// (features::build_turn_view) and, when this view or the previous one is bare, the weak
+  /// profiles of both (features::build_weak_profile; the left image is kept for that).
   [[nodiscard]] Result<void> match(ConstImageU8 left, ConstImageU8 right) noexcept;
   /// Step 2: the view's significant vertical edges (2.3.4), in its own frame.
   [[nodiscard]] Result<void> extract() noexcept;
   /// Step 3: the view's edges, tagged with the view's index, into the data set, to be rotated
   /// by its heading (degrees counter-clockwise from the first view, 2.3.5). With
   /// TurnParams::measure `heading_deg` is the odometry's, and the rotation from the previous
-  /// view is measured here (left-image edges and profile of the matched pair). Returns the
+  /// view is measured here (from what match() kept of the pair's left image). Returns the
   /// view's report. Errors: invalid_argument (before begin(), after finish(), a non-finite
   /// heading), capacity_exceeded beyond the profile's max_views.
   [[nodiscard]] Result<ViewReport> add(double heading_deg) noexcept;
@@ -203,6 +218,20 @@ class DataSetBuilder {
   features::ViewProfile& first_profile_;
   features::ViewProfile& previous_profile_;
   features::ViewProfile& current_profile_;
+  Bounded<EdgePoint>& weak_points_;
+  Bounded<stereo::EdgeContour>& weak_contours_;
+  /// Robot turning: one view's copy of its left image and its weak-crossing profile.
+  struct WeakSlot {
+    std::span<std::uint8_t> pixels;
+    features::ViewProfile* profile = nullptr;
+    int width = 0;
+    int height = 0;
+    bool bare = false;   ///< The view is bare (features::is_bare_view).
+    bool built = false;  ///< `profile` is this view's weak profile.
+  };
+  WeakSlot first_weak_;
+  WeakSlot previous_weak_;
+  WeakSlot current_weak_;
   Bounded<double>& view_headings_;
   Bounded<features::ViewRotation>& view_rotations_;
   Bounded<features::VerticalEdge>& data_set_edges_;
@@ -215,7 +244,14 @@ class DataSetBuilder {
   bool begun_ = false;
   bool placed_ = false;  ///< finish() has rotated the edges into the first view's frame.
 
-  [[nodiscard]] Result<void> measure_rotation(double heading_deg) noexcept;
+  [[nodiscard]] Result<void> build_turn_view(ConstImageU8 left) noexcept;
+  /// Builds the slot's weak profile from its left image unless it is built; returns the passes
+  /// run (0 or 1).
+  [[nodiscard]] Result<std::uint32_t> build_weak(WeakSlot& slot) noexcept;
+  [[nodiscard]] static features::TurnViewFeatures turn_features(
+      const Bounded<features::ImageEdge>& edges, const features::ViewProfile& profile,
+      const WeakSlot& weak) noexcept;
+  void measure_rotation(double heading_deg) noexcept;
   void close_loop() noexcept;
 };
 
