@@ -562,11 +562,13 @@ ViewRotation measure_view_rotation_or_odometry(const TurnViewFeatures& previous,
   if (r.error() != Error::not_found || previous.profile == nullptr || current.profile == nullptr) {
     return odometry_rotation(odometry_rotation_deg, r.error());
   }
-  ProfileMatch m = profile_match(*previous.profile, *current.profile, odometry_rotation_deg, params);
+  ProfileMatch m =
+      profile_match(*previous.profile, *current.profile, odometry_rotation_deg, params);
   if (m.ok) return m.rotation;
   if (m.why == Error::not_found && previous.weak_profile != nullptr &&
       current.weak_profile != nullptr &&
-      (is_bare_view(*previous.profile, params.bare) || is_bare_view(*current.profile, params.bare))) {
+      (is_bare_view(*previous.profile, params.bare) ||
+       is_bare_view(*current.profile, params.bare))) {
     m = profile_match(*previous.weak_profile, *current.weak_profile, odometry_rotation_deg,
                       weak_match_params(params));
     m.rotation.source = RotationSource::weak_profiles;
@@ -587,8 +589,8 @@ ViewRotation measure_view_rotation_or_odometry(std::span<const ImageEdge> previo
                                                const IntervalMatchParams& params,
                                                IntervalMatchScratch scratch) noexcept {
   return measure_view_rotation_or_odometry(TurnViewFeatures{previous, previous_profile, nullptr},
-                                           TurnViewFeatures{current, current_profile, nullptr},
-                                           rig, odometry_rotation_deg, params, scratch);
+                                           TurnViewFeatures{current, current_profile, nullptr}, rig,
+                                           odometry_rotation_deg, params, scratch);
 }
 
 ViewRotation measure_view_rotation_or_odometry(std::span<const ImageEdge> previous,

@@ -232,8 +232,7 @@ void DataSetBuilder::measure_rotation(double heading_deg) noexcept {
   if (views_ == 0) {
     copy_edges(current_image_edges_, first_image_edges_);
     first_profile_ = current_profile_;
-    std::copy(current_weak_.pixels.begin(), current_weak_.pixels.end(),
-              first_weak_.pixels.begin());
+    std::copy(current_weak_.pixels.begin(), current_weak_.pixels.end(), first_weak_.pixels.begin());
     first_weak_.width = current_weak_.width;
     first_weak_.height = current_weak_.height;
     first_weak_.bare = current_weak_.bare;
@@ -280,7 +279,8 @@ void DataSetBuilder::close_loop() noexcept {
     (void)build_weak(first_weak_);
   }
   (void)view_rotations_.push(features::measure_closing_rotation(
-      view_rotations_.items(), turn_features(previous_image_edges_, previous_profile_, previous_weak_),
+      view_rotations_.items(),
+      turn_features(previous_image_edges_, previous_profile_, previous_weak_),
       turn_features(first_image_edges_, first_profile_, first_weak_), rig_, t.rotation, t.closure,
       interval_scratch_));
   auto closed = features::close_turn_loop(view_rotations_.items(), t.closure);

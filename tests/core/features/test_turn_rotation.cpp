@@ -379,10 +379,10 @@ void print(const char* what, const Outcome& o) {
       "%.3f deg\n",
       what, o.steps, o.edges.size(), median(o.edges), max_of(o.edges), o.profiles.size(),
       median(o.profiles), max_of(o.profiles), o.weak.size(), max_of(o.weak), o.odometry.size(),
-      max_of(o.odometry),
-      max_of(o.closed), o.single.size(), max_of(o.single), median(o.all), max_of(o.all),
-      max_of(o.before), max_of(o.headings), max_of(o.headings_with_edges), o.residuals.size(),
-      max_of(o.residuals), o.inconsistent, median(o.odometry_alone), max_of(o.odometry_alone));
+      max_of(o.odometry), max_of(o.closed), o.single.size(), max_of(o.single), median(o.all),
+      max_of(o.all), max_of(o.before), max_of(o.headings), max_of(o.headings_with_edges),
+      o.residuals.size(), max_of(o.residuals), o.inconsistent, median(o.odometry_alone),
+      max_of(o.odometry_alone));
 }
 
 IntervalMatchParams params_from_environment() {
@@ -482,7 +482,6 @@ void check_turns(const TurnRun& run, int trials) {
 }
 
 }  // namespace
-
 
 TEST_CASE("robot turning in place: visit 1 of the five scenes (the pipeline test's sequences)",
           "[turn]") {

@@ -913,23 +913,20 @@ TEST_CASE("the closing step is searched in a window widened by the unmeasured st
   }
   REQUIRE(steps.size() == 17);
   static MatchScratch scratch;
-  const ViewRotation r =
-      measure_closing_rotation(steps, TurnViewFeatures{last}, TurnViewFeatures{first}, rig, {}, {},
-                               scratch.view());
+  const ViewRotation r = measure_closing_rotation(
+      steps, TurnViewFeatures{last}, TurnViewFeatures{first}, rig, {}, {}, scratch.view());
   REQUIRE(r.measured);
   CHECK(r.source == RotationSource::edges);
   CHECK(r.rotation_deg == Approx(28.0).margin(0.01));
   // With every step measured the window stays odometry_tolerance_deg: 28 deg is outside it.
   for (ViewRotation& s : steps) s.measured = true;
-  const ViewRotation narrow =
-      measure_closing_rotation(steps, TurnViewFeatures{last}, TurnViewFeatures{first}, rig, {}, {},
-                               scratch.view());
+  const ViewRotation narrow = measure_closing_rotation(
+      steps, TurnViewFeatures{last}, TurnViewFeatures{first}, rig, {}, {}, scratch.view());
   CHECK_FALSE((narrow.measured && std::abs(narrow.rotation_deg - 28.0) < 0.5));
   // Unusable steps: the prediction is not finite, nothing is measured.
   steps[3].rotation_deg = std::numeric_limits<double>::infinity();
-  const ViewRotation bad =
-      measure_closing_rotation(steps, TurnViewFeatures{last}, TurnViewFeatures{first}, rig, {}, {},
-                               scratch.view());
+  const ViewRotation bad = measure_closing_rotation(
+      steps, TurnViewFeatures{last}, TurnViewFeatures{first}, rig, {}, {}, scratch.view());
   CHECK_FALSE(bad.measured);
   CHECK(bad.why == Error::invalid_argument);
 }

@@ -308,7 +308,7 @@ const TurnVisit& turn_visit() {
 TEST_CASE(
     "robot turning: rotations from edges, then profiles, then bare views' weak profiles, then the "
     "loop closure, no heap",
-          "[pipeline]") {
+    "[pipeline]") {
   const core::StereoRig rig = sim::world::thesis_rig();
   auto params = core::pipeline::data_set_params_for(rig, 1.0);
   REQUIRE(params.has_value());

@@ -313,8 +313,8 @@ struct IntervalMatchScratch {
 /// significant vertical edges; when it finds too few, the profile match of the zero-crossing
 /// profiles (when both are given); when that refuses, either view is bare and both weak
 /// profiles are given, the match of the weak profiles with BareViewParams' acceptance tests;
-/// when none measures, the odometry (`measured` false, `source` odometry, `why` the last reason, the
-/// last refused profile match's figures kept).
+/// when none measures, the odometry (`measured` false, `source` odometry, `why` the last reason,
+/// the last refused profile match's figures kept).
 [[nodiscard]] ViewRotation measure_view_rotation_or_odometry(const TurnViewFeatures& previous,
                                                              const TurnViewFeatures& current,
                                                              const StereoRig& rig,
@@ -383,12 +383,9 @@ struct LoopClosure {
 /// odometry_tolerance_deg x sqrt(1 + the unmeasured steps among them) (at most 45 deg): their
 /// odometry errors add up in that prediction. Not measured: `rotation_deg` is that prediction,
 /// `measured` false (invalid_argument in `why` for non-finite steps or bad parameters).
-[[nodiscard]] ViewRotation measure_closing_rotation(std::span<const ViewRotation> steps,
-                                                   const TurnViewFeatures& last,
-                                                   const TurnViewFeatures& first,
-                                                   const StereoRig& rig,
-                                                   const IntervalMatchParams& params,
-                                                   const LoopClosureParams& closure,
-                                                   IntervalMatchScratch scratch) noexcept;
+[[nodiscard]] ViewRotation measure_closing_rotation(
+    std::span<const ViewRotation> steps, const TurnViewFeatures& last,
+    const TurnViewFeatures& first, const StereoRig& rig, const IntervalMatchParams& params,
+    const LoopClosureParams& closure, IntervalMatchScratch scratch) noexcept;
 
 }  // namespace marvel::core::features

@@ -40,8 +40,9 @@ struct TurnParams {
   /// odometry's heading, and the rotation from the previous view is measured from the
   /// significant vertical edges of the two left images, else from their zero-crossing profiles,
   /// else, for a step with a bare view, from the two views' weak-crossing profiles
-  /// (rotation.bare), else left to the odometry (features::measure_view_rotation_or_odometry); finish() closes
-  /// the loop (close_loop) and places every view at the sum of the rotations before it.
+  /// (rotation.bare), else left to the odometry (features::measure_view_rotation_or_odometry);
+  /// finish() closes the loop (close_loop) and places every view at the sum of the rotations before
+  /// it.
   bool measure = false;
   /// The views cover one full turn (the board's views x step_angle_deg = 360): finish() also
   /// measures the step from the last view back to the first (its odometry rotation is the full
