@@ -854,6 +854,14 @@ Result<MatchStats> StereoMatcher::run(ConstImageU8 left, ConstImageU8 right,
           rejected = true;
           ++ss.coarse_rejected;
         }
+        // Step 8 on the output channel: a match with no coarser match around it has nothing to
+        // be consistent with (MatchParams::require_coarse_support).
+        if (matched && cx.is_output && cx.use_coarse && !support.any &&
+            match_.require_coarse_support) {
+          matched = false;
+          rejected = true;
+          ++ss.coarse_unsupported;
+        }
         // Contrast compatibility (the output channel): the crossings of one edge seen by both
         // cameras have about the same intensity step; a match whose steps differ by more than
         // min_contrast_ratio pairs two different edges.

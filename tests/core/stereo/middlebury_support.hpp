@@ -16,11 +16,11 @@ struct MiddleburyScene {
   const char* name;
   float max_disparity_px;
   double truth_scale;  ///< Ground-truth PNG value per pixel of disparity.
-  /// Test bar for bad-2.0 (percent), a little above what the matcher achieves (tsukuba 0.77,
-  /// venus 0.42, teddy 3.65).
+  /// Test bar for bad-2.0 (percent), a little above what the matcher achieves (tsukuba 0.67,
+  /// venus 0.43, teddy 2.69).
   double max_bad2_pct;
   /// The bad-1.0 bar is StereoSGBM's bad-1.0 at the same pixels plus this many points: 0 is
-  /// the bar. Tsukuba does not meet it yet (ours 1.41 %, SGBM 1.09 %; most of the
+  /// the bar. Tsukuba does not meet it yet (ours 1.29 %, SGBM 0.94 %; most of the
   /// difference is errors of 1.0-1.3 px where SGBM's error is at most 1, many on a 5 | 6 px
   /// label boundary where SGBM's disparity is exactly 6: see docs/tools/marvel-stereo.md).
   double bad1_margin_over_sgbm_pct;
@@ -29,7 +29,7 @@ struct MiddleburyScene {
 inline constexpr MiddleburyScene kMiddleburyScenes[] = {
     {"tsukuba", 15.0f, 16.0, 1.0, 0.4},
     {"venus", 19.0f, 8.0, 0.7, 0.0},
-    {"teddy", 59.0f, 4.0, 4.5, 0.0},
+    {"teddy", 59.0f, 4.0, 3.5, 0.0},
 };
 
 struct MiddleburyPair {

@@ -470,3 +470,72 @@ TEST_CASE("contrast compatibility rejects matches whose two steps differ") {
   REQUIRE(band_on * 5 < band_off);
   REQUIRE(on.second > 0u);
 }
+
+TEST_CASE("step 8 rejects output matches without a coarser match around them") {
+  // Stripes of 1-2 px (random widths) of +-3 grey levels on a flat field, at 6 px: only the
+  // finest channel's filter responds to them, so none of its matches has coarser support.
+  TestImage left(288, 227, 128);
+  TestImage right(288, 227, 128);
+  std::vector<int> level(288, 128);
+  std::uint32_t state = 12345u;
+  bool up = true;
+  for (int x = 40; x < 250; up = !up) {
+    state = state * 1664525u + 1013904223u;
+    const int width = 1 + static_cast<int>((state >> 16) % 2u);
+    for (int k = 0; k < width && x < 250; ++k, ++x) {
+      level[static_cast<std::size_t>(x)] = up ? 131 : 125;
+    }
+  }
+  for (int y = 20; y < 210; ++y) {
+    for (int x = 0; x < 288; ++x) {
+      left.at(x, y) = static_cast<std::uint8_t>(level[static_cast<std::size_t>(x)]);
+      if (x + 6 < 288) {
+        right.at(x, y) = static_cast<std::uint8_t>(level[static_cast<std::size_t>(x + 6)]);
+      }
+    }
+  }
+  const auto run = [&](bool require, bool coarse_to_fine, std::size_t& right_d) {
+    MatchParams m = params_for(0, 24);
+    m.require_coarse_support = require;
+    m.coarse_to_fine = coarse_to_fine;
+    Bounded<MatchedEdgel> out(edgel_storage());
+    auto st = StereoMatcher(EdgeParams{}, m).run(left.view(), right.view(), workspace(), out);
+    REQUIRE(st.has_value());
+    right_d = 0;
+    for (const MatchedEdgel& e : out) right_d += std::fabs(e.disparity_px - 6.0f) <= 1.0f ? 1 : 0;
+    return *st;
+  };
+  std::size_t right_off = 0;
+  std::size_t right_on = 0;
+  std::size_t right_alone = 0;
+  const MatchStats off = run(false, true, right_off);
+  const MatchStats on = run(true, true, right_on);
+  const MatchStats alone = run(true, false, right_alone);
+  std::printf(
+      "fine stripes: coarser channels output %u, %u; finest %u matched without the rule (%zu "
+      "within 1 px), %u with it (%u unsupported); %u without coarse-to-fine\n",
+      off.scale[0].output, off.scale[1].output, off.matched, right_off, on.matched,
+      on.scale[2].coarse_unsupported, alone.matched);
+  CAPTURE(off.scale[0].output, off.scale[1].output, off.matched, on.matched,
+          on.scale[2].coarse_unsupported, alone.matched);
+  REQUIRE(off.scale[0].output + off.scale[1].output == 0u);
+  REQUIRE(off.matched > 500u);
+  REQUIRE(right_off * 100 >= off.matched * 99);  // the finest channel alone matches them right
+  REQUIRE(off.scale[2].coarse_unsupported == 0u);
+  // The rule's price: texture only the finest filter sees gives no output.
+  REQUIRE(on.matched == 0u);
+  REQUIRE(on.scale[2].coarse_unsupported > 0u);
+  // Without coarse-to-fine there is no coarser channel to require.
+  REQUIRE(alone.scale[2].coarse_unsupported == 0u);
+  REQUIRE(alone.matched > 0u);
+
+  // Where the coarser channels see the scene, the rule removes nothing there (two layers).
+  const SyntheticPair pair = two_layers();
+  MatchParams plain;
+  plain.require_coarse_support = false;
+  const Run a = run_with(pair, plain);
+  const Run b = run_with(pair, MatchParams{});
+  REQUIRE(b.stats.matched <= a.stats.matched);
+  REQUIRE(b.between <= a.between);
+  REQUIRE(b.score.fraction() >= a.score.fraction());
+}

@@ -68,6 +68,11 @@ struct MatchParams {
   /// clusters, see CoarseCell). False: within the tolerance of the range those matches span,
   /// which lets through matches between the two sides of a depth discontinuity.
   bool coarse_nearest_consistency = true;
+  /// Step 8 on the output channel without coarser support: with coarse_to_fine, a match of the
+  /// finest channel with no coarser match in the 3x3 cells around it (nothing to be consistent
+  /// with) is rejected as step 8's are. Coarser channels keep such matches (they set the search
+  /// of the next channel). False: a match without coarser matches around it passes step 8.
+  bool require_coarse_support = true;
   /// Figural continuity (5-2.b) rechecked on the channel's matches after steps 6 and 8 and the
   /// uniqueness check, as 5-2.c rechecks it after removing segments: runs of a contour's
   /// matched points with fewer than f measured points are unmatched, and so are horizontal
@@ -107,7 +112,10 @@ struct ScaleMatchStats {
   std::uint32_t output = 0;
   std::uint32_t coarse_resolved = 0;  ///< Ambiguous points resolved by the coarser channel (6).
   std::uint32_t coarse_rejected = 0;  ///< Matches inconsistent with the coarser channel (8).
-  std::uint32_t not_unique = 0;       ///< Matches sharing their right crossing (uniqueness).
+  /// Output-channel matches without a coarser match around them
+  /// (MatchParams::require_coarse_support).
+  std::uint32_t coarse_unsupported = 0;
+  std::uint32_t not_unique = 0;  ///< Matches sharing their right crossing (uniqueness).
   /// Matches whose two crossings' intensity steps differ too much
   /// (MatchParams::min_contrast_ratio).
   std::uint32_t contrast_rejected = 0;
