@@ -125,7 +125,9 @@ class ImageBuffer {
   [[nodiscard]] constexpr std::span<T> pixels() noexcept { return pixels_; }
 
  private:
-  std::array<T, static_cast<std::size_t>(MaxWidth) * static_cast<std::size_t>(MaxHeight)> pixels_{};
+  /// Cache-line aligned: the filter kernels stream whole rows with 16-float vector loads.
+  alignas(4096) std::array<T, static_cast<std::size_t>(MaxWidth) *
+                                static_cast<std::size_t>(MaxHeight)> pixels_{};
 };
 
 }  // namespace marvel::core
