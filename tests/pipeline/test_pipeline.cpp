@@ -361,7 +361,7 @@ TEST_CASE("turntable visits of rooms 913-915: disparity, vertical-edge and floor
   }
 
   REQUIRE(disparity.scored > 200000u);
-  // Issue goal: >= 97% of scored edgels within 1 px; achieved: 98.05% (bad-2.0 0.93%), see
+  // Issue goal: >= 97% of scored edgels within 1 px; achieved: 98.42% (bad-2.0 0.64%), see
   // docs/pipeline-accuracy.md and docs/tools/marvel-stereo.md for each matcher step's share.
   CHECK(within_1 >= 0.975);
   CHECK(within_2 >= 0.985);
