@@ -26,3 +26,9 @@ marvel_test(test_alloc_guard
 # marvel_run_program: header-only helper that runs a built program and captures its output.
 add_library(marvel_run_program INTERFACE)
 target_include_directories(marvel_run_program INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")
+
+# marvel_turn_trials: header-only, the rendered robot-turning trials of the shipped scenes with
+# the seeds every rotation test shares (turn_trials.hpp).
+add_library(marvel_turn_trials INTERFACE)
+target_include_directories(marvel_turn_trials INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(marvel_turn_trials INTERFACE marvel_world)

@@ -11,5 +11,5 @@ marvel_test(test_features
 # Rendered robot-turning sequences (the simulator's scenes and renderer).
 marvel_test(test_turn_rotation
   SOURCES test_turn_rotation.cpp
-  DEPS marvel_world marvel_core
+  DEPS marvel_world marvel_core marvel_turn_trials
   LABELS integration)

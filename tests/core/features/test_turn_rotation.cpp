@@ -27,6 +27,7 @@
 #include "marvel/sim/world/acquisition.hpp"
 #include "marvel/sim/world/render.hpp"
 #include "marvel/sim/world/scene.hpp"
+#include "turn_trials.hpp"
 
 using namespace marvel;
 using core::features::ImageEdge;
@@ -38,7 +39,6 @@ using core::features::ViewRotation;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr const core::CapacityProfile& kProfile = core::profiles::thesis_288x227;
 
 struct Workspace {
@@ -84,26 +84,15 @@ core::stereo::StereoMatcher rendered_rig_matcher(const core::StereoRig& rig) {
   return core::stereo::StereoMatcher(core::stereo::EdgeParams{}, m);
 }
 
-/// Renders trial `visit` of `room` with the robot turning in place and extracts each left
-/// image's edges and profile at the finest scale. The plan and noise seeds are the pipeline
-/// test's, so visit 1 gives its sequences; a scene with fewer visits is seen from its last
-/// visit's pose turned by 10 deg per extra trial.
+/// Renders trial `visit` of `room` with the robot turning in place (turn_trials.hpp) and
+/// extracts each left image's edges, profile and weak profile.
 TurnSequence render_sequence(const std::string& room, int visit, const core::StereoRig& rig,
                              const IntervalMatchParams& params) {
-  const auto scene =
-      sim::world::load_scene(std::string(MARVEL_SOURCE_DIR) + "/sim/scenes/" + room + ".toml");
-  if (!scene) FAIL(scene.error().describe());
-  const int visits = static_cast<int>(scene->visits.size());
-  auto state = sim::world::scene_for_visit(*scene, std::min(visit, visits));
-  REQUIRE(state.has_value());
-  if (visit > visits) state->pose.heading_rad += 10.0 * (visit - visits) * (kPi / 180.0);
-  std::uint64_t seed = 1000u + 37u * static_cast<std::uint64_t>(visit);
-  for (const char c : room) seed = seed * 131u + static_cast<unsigned char>(c);
-  const auto plan = sim::world::acquisition_plan(sim::world::AcquisitionMode::robot_turn, 18, seed);
+  const auto trial = test::render_turn_trial(MARVEL_SOURCE_DIR, room, visit);
+  if (!trial) FAIL(trial.error());
+  const sim::world::AcquisitionPlan& plan = trial->plan;
+  const std::vector<sim::world::RenderedView>* rendered = &trial->views;
   REQUIRE(plan.views.size() == 18);
-  const auto rendered =
-      sim::world::render_visit(*state, rig, sim::world::RenderOptions{}, plan, seed + 1);
-  REQUIRE(rendered.has_value());
   const core::stereo::StereoMatcher matcher = rendered_rig_matcher(rig);
   Workspace& w = workspace();
   TurnSequence t;

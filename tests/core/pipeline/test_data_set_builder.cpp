@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "marvel/sim/world/acquisition.hpp"
 #include "marvel/sim/world/render.hpp"
 #include "marvel/sim/world/scene.hpp"
+#include "turn_trials.hpp"
 
 using namespace marvel;
 using Arena = core::CoreArena<core::profiles::thesis_288x227>;
@@ -275,32 +277,18 @@ TEST_CASE("edges with too uncertain a floor position are left out of the data se
 
 namespace {
 
-/// The 18-view robot-turning sequence of corridor 9, visit 1 (the turning test's seeds): a bare
-/// wall where the vertical edges, then the profiles, then only the odometry are left.
-struct TurnVisit {
-  sim::world::AcquisitionPlan plan;
-  std::vector<sim::world::RenderedView> views;
-};
+/// 18-view robot-turning trials of corridor 9 (the turning test's seeds, turn_trials.hpp).
+/// Trial 1: a bare wall where the vertical edges, then the profiles, then the weak profiles,
+/// then only the loop closure are left. Trial 12: a bare first view, so the first step and the
+/// step from the last view back to the first need the weak profiles.
+using TurnVisit = test::TurnTrial;
 
-const TurnVisit& turn_visit() {
-  static const TurnVisit visit = [] {
-    const std::string room = "corridor9";
-    auto scene =
-        sim::world::load_scene(std::string(MARVEL_SOURCE_DIR) + "/sim/scenes/" + room + ".toml");
-    if (!scene) FAIL(scene.error().describe());
-    auto state = sim::world::scene_for_visit(*scene, 1);
-    REQUIRE(state.has_value());
-    std::uint64_t seed = 1000u + 37u;
-    for (const char c : room) seed = seed * 131u + static_cast<unsigned char>(c);
-    TurnVisit v;
-    v.plan = sim::world::acquisition_plan(sim::world::AcquisitionMode::robot_turn, 18, seed);
-    auto rendered = sim::world::render_visit(*state, sim::world::thesis_rig(),
-                                             sim::world::RenderOptions{}, v.plan, seed + 1);
-    REQUIRE(rendered.has_value());
-    v.views = std::move(*rendered);
-    return v;
-  }();
-  return visit;
+const TurnVisit& turn_visit(int trial = 1) {
+  static std::map<int, TurnVisit> visits;
+  if (auto it = visits.find(trial); it != visits.end()) return it->second;
+  auto rendered = test::render_turn_trial(MARVEL_SOURCE_DIR, "corridor9", trial);
+  if (!rendered) FAIL(rendered.error());
+  return visits.emplace(trial, std::move(*rendered)).first->second;
 }
 
 }  // namespace
@@ -445,4 +433,77 @@ TEST_CASE(
     core::pipeline::DataSetBuilder bad(arena(), rig, p);
     CHECK(bad.begin().error() == core::Error::invalid_argument);
   }
+}
+
+TEST_CASE(
+    "robot turning, a bare first view: its weak profile from the kept left image for the first "
+    "step and for the step back to it, no heap",
+    "[pipeline]") {
+  const core::StereoRig rig = sim::world::thesis_rig();
+  auto params = core::pipeline::data_set_params_for(rig, 1.0);
+  REQUIRE(params.has_value());
+  params->turn.measure = true;
+  const TurnVisit& visit = turn_visit(12);
+  REQUIRE(visit.views.size() == 18);
+  core::pipeline::DataSetBuilder b(arena(), rig, *params);
+  std::vector<core::pipeline::ViewReport> reports;
+  reports.reserve(18);
+  bool ok = false;
+  MARVEL_REQUIRE_NO_ALLOCATIONS({
+    ok = b.begin().has_value();
+    for (std::size_t k = 0; ok && k < visit.views.size(); ++k) {
+      ok = b.match(visit.views[k].left.view(), visit.views[k].right.view()).has_value() &&
+           b.extract().has_value();
+      if (!ok) break;
+      const auto report = b.add(visit.plan.views[k].reported_deg);
+      ok = report.has_value();
+      if (ok) reports.push_back(*report);
+    }
+    ok = ok && b.finish().has_value();
+  });
+  REQUIRE(ok);
+  REQUIRE(b.view_rotations().size() == 18);
+  double max_error = 0.0;
+  int weak = 0;
+  for (std::size_t s = 0; s < 18; ++s) {
+    const double truth = s + 1 < 18
+                             ? visit.plan.views[s + 1].true_deg - visit.plan.views[s].true_deg
+                             : 360.0 - visit.plan.views[17].true_deg;
+    const core::features::ViewRotation& r = b.view_rotations()[s];
+    max_error = std::max(max_error, std::fabs(r.rotation_deg - truth));
+    if (r.source == core::features::RotationSource::weak_profiles) ++weak;
+  }
+  std::printf(
+      "[pipeline] robot turning, corridor 9 trial 12: %d steps from weak profiles, %u of 18 "
+      "measured, |error| max %.3f deg; view 0 %s (%u vertical edges in its left image), weak "
+      "passes "
+      "at view 1: %u\n",
+      weak, b.loop_closure().measured, max_error, reports[0].bare_view ? "bare" : "not bare",
+      reports[0].image_edges.edges, reports[1].weak_passes);
+  // View 0 is bare: nothing is built for it at its own match (no step yet); view 1's match
+  // builds view 0's weak profile from the kept image, then its own.
+  CHECK(reports[0].bare_view);
+  CHECK(reports[0].weak_passes == 0u);
+  CHECK(reports[1].weak_passes == 2u);
+  CHECK(b.view_rotations()[0].source == core::features::RotationSource::weak_profiles);
+  // The step from the last view back to the first: the first view's weak profile rebuilt by
+  // finish() from its kept image.
+  CHECK(b.view_rotations()[17].source == core::features::RotationSource::weak_profiles);
+  CHECK(b.loop_closure().measured == 18u);
+  CHECK(b.loop_closure().consistent);
+  CHECK(max_error <= 0.3);
+  // Without the weak profiles the same trial leaves those steps to the odometry.
+  params->turn.rotation.bare.max_crossings = 0;
+  core::pipeline::DataSetBuilder plain(arena(), rig, *params);
+  REQUIRE(plain.begin().has_value());
+  for (std::size_t k = 0; k < visit.views.size(); ++k) {
+    REQUIRE(plain.match(visit.views[k].left.view(), visit.views[k].right.view()).has_value());
+    REQUIRE(plain.extract().has_value());
+    const auto report = plain.add(visit.plan.views[k].reported_deg);
+    REQUIRE(report.has_value());
+    CHECK(report->weak_passes == 0u);
+  }
+  REQUIRE(plain.finish().has_value());
+  CHECK(plain.loop_closure().measured < 18u);
+  CHECK(plain.view_rotations()[17].source != core::features::RotationSource::weak_profiles);
 }
