@@ -242,7 +242,8 @@ void DataSetBuilder::measure_rotation(double heading_deg) noexcept {
     current_.rotation = features::measure_view_rotation_or_odometry(
         turn_features(previous_image_edges_, previous_profile_, previous_weak_),
         turn_features(current_image_edges_, current_profile_, current_weak_), rig_,
-        heading_deg - previous_reported_deg_, params_.turn.rotation, interval_scratch_);
+        std::remainder(heading_deg - previous_reported_deg_, 360.0), params_.turn.rotation,
+        interval_scratch_);
     (void)view_rotations_.push(current_.rotation);
     current_.heading_deg = view_headings_[views_ - 1] + current_.rotation.rotation_deg;
   }

@@ -386,7 +386,8 @@ TEST_CASE(
   CHECK(b.add(0.0).error() == core::Error::invalid_argument);  // after finish()
 
   // Without the loop closure the headings are the sums of the rotations as measured, and
-  // the unmeasured steps keep their odometry.
+  // the unmeasured steps keep their odometry. (The builders share the arena.)
+  const bool closing_measured = b.view_rotations()[17].measured;
   params->turn.close_loop = false;
   core::pipeline::DataSetBuilder open(arena(), rig, *params);
   REQUIRE(open.begin().has_value());
@@ -405,7 +406,7 @@ TEST_CASE(
     CHECK(open.view_headings()[s + 1] == Approx(heading).margin(1e-9));
     if (open.view_rotations()[s].source == core::features::RotationSource::odometry) ++odometry;
   }
-  CHECK(odometry == closed - (b.view_rotations()[17].measured ? 0 : 1));
+  CHECK(odometry == closed - (closing_measured ? 0 : 1));
 
   // A view without matcher scales gives no edges and an empty profile; more scales than the
   // workspace has are an error.
@@ -492,6 +493,23 @@ TEST_CASE(
   CHECK(b.loop_closure().measured == 18u);
   CHECK(b.loop_closure().consistent);
   CHECK(max_error <= 0.3);
+  // An odometry that reports its heading modulo 360, from 350 deg on (it wraps after view 0):
+  // the same rotations. (The builders share the arena: keep the first one's.)
+  const std::vector<core::features::ViewRotation> first(b.view_rotations().begin(),
+                                                        b.view_rotations().end());
+  core::pipeline::DataSetBuilder wrapped(arena(), rig, *params);
+  REQUIRE(wrapped.begin().has_value());
+  for (std::size_t k = 0; k < visit.views.size(); ++k) {
+    REQUIRE(wrapped.match(visit.views[k].left.view(), visit.views[k].right.view()).has_value());
+    REQUIRE(wrapped.extract().has_value());
+    REQUIRE(wrapped.add(std::fmod(visit.plan.views[k].reported_deg + 350.0, 360.0)).has_value());
+  }
+  REQUIRE(wrapped.finish().has_value());
+  REQUIRE(wrapped.view_rotations().size() == 18);
+  for (std::size_t s = 0; s < 18; ++s) {
+    CHECK(wrapped.view_rotations()[s].rotation_deg == Approx(first[s].rotation_deg).margin(1e-6));
+    CHECK(wrapped.view_rotations()[s].source == first[s].source);
+  }
   // Without the weak profiles the same trial leaves those steps to the odometry.
   params->turn.rotation.bare.max_crossings = 0;
   core::pipeline::DataSetBuilder plain(arena(), rig, *params);

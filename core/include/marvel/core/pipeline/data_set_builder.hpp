@@ -161,7 +161,9 @@ class DataSetBuilder {
   /// Step 3: the view's edges, tagged with the view's index, into the data set, to be rotated
   /// by its heading (degrees counter-clockwise from the first view, 2.3.5). With
   /// TurnParams::measure `heading_deg` is the odometry's, and the rotation from the previous
-  /// view is measured here (from what match() kept of the pair's left image). Returns the
+  /// view is measured here (from what match() kept of the pair's left image) around the
+  /// odometry's rotation, the difference of the two headings taken modulo 360 into
+  /// [-180, 180] (an odometry or stage that reports its heading modulo 360). Returns the
   /// view's report. Errors: invalid_argument (before begin(), after finish(), a non-finite
   /// heading), capacity_exceeded beyond the profile's max_views.
   [[nodiscard]] Result<ViewReport> add(double heading_deg) noexcept;
