@@ -143,6 +143,7 @@ bool Mission::acquire_data_set(MissionDevices& d, VisitReport& r) {
     auto added = builder_.add(view.reported_deg);
     if (!added) return failed("view assembly", added.error());
     r.matched_edgels += added->matched_edgels;
+    if (added->bare_view) ++r.turn.bare_views;
     ++r.views;
     return true;
   };
@@ -163,6 +164,22 @@ bool Mission::acquire_data_set(MissionDevices& d, VisitReport& r) {
   }
   r.vertical_edges = static_cast<std::uint32_t>(builder_.data_set_edges().size());
   r.data_points = static_cast<std::uint32_t>(builder_.data_set().size());
+  if (config_.data_set.turn.measure) {
+    using core::features::RotationSource;
+    for (const core::features::ViewRotation& step : builder_.view_rotations()) {
+      ++r.turn.steps;
+      switch (step.source) {
+        case RotationSource::edges: ++r.turn.from_edges; break;
+        case RotationSource::profiles: ++r.turn.from_profiles; break;
+        case RotationSource::weak_profiles: ++r.turn.from_weak_profiles; break;
+        case RotationSource::loop_closure: ++r.turn.by_loop_closure; break;
+        case RotationSource::odometry: ++r.turn.odometry; break;
+      }
+    }
+    r.turn.residual_deg = builder_.loop_closure().residual_deg;
+    r.turn.consistent = builder_.loop_closure().consistent;
+    r.turn.headings_deg.assign(builder_.view_headings().begin(), builder_.view_headings().end());
+  }
   return good;
 }
 

@@ -69,6 +69,23 @@ struct VisitReport {
   std::uint32_t model_points = 0;  ///< Of the recognised or created model, after the update.
   std::uint32_t models = 0;        ///< In the database after the visit.
   std::uint64_t saved_bytes = 0;   ///< Database file size after the save (0: not saved).
+  /// A robot turning in place (the board's acquisition mode robot-turning, thesis 2.3.5): where
+  /// the view-to-view rotations came from after the loop closure (the last step is the one from
+  /// the last view back to the first), the views whose left image was bare, the closure, and
+  /// each view's heading from the first view as the data set was built with it.
+  struct Turn {
+    std::uint32_t steps = 0;
+    std::uint32_t from_edges = 0;
+    std::uint32_t from_profiles = 0;
+    std::uint32_t from_weak_profiles = 0;
+    std::uint32_t by_loop_closure = 0;
+    std::uint32_t odometry = 0;  ///< Left at the odometry's rotation.
+    std::uint32_t bare_views = 0;
+    double residual_deg = 0.0;
+    bool consistent = true;
+    std::vector<double> headings_deg;
+  };
+  Turn turn;
   /// Time spent per stage in this visit: what the visit booked into the mission's
   /// PerfCounters (the difference of their totals), so each stage time is measured once.
   std::array<std::uint64_t, core::kStageCount> stage_ns{};

@@ -7,6 +7,7 @@
 #include <map>
 #include <numbers>
 #include <system_error>
+#include <vector>
 
 #include "core_arenas.hpp"
 #include "marvel/core/perf.hpp"
@@ -177,6 +178,12 @@ int run_tour(const boards::BoardConfig& board, const TourOptions& options, std::
                    continue;
                  }
                  const std::optional<sim::VisitTruth> truth = seq->header.visit_truth;
+                 // The views' true angles, when the recording has them all (robot turning).
+                 std::vector<double> true_angles;
+                 for (const sim::SequenceView& sv : seq->views) {
+                   if (sv.truth.angle_deg) true_angles.push_back(*sv.truth.angle_deg);
+                 }
+                 if (true_angles.size() != seq->views.size()) true_angles.clear();
                  sim::SimClock sim_clock(1'000'000'000);
                  sim::ReplayConfig rc;
                  rc.speed_deg_per_s = board.acquisition.speed_deg_per_s > 0
@@ -248,6 +255,26 @@ int run_tour(const boards::BoardConfig& board, const TourOptions& options, std::
                      ms(core::Stage::view_assembly), ms(core::Stage::floor_grid),
                      ms(core::Stage::recognition), ms(core::Stage::model_update),
                      ms(core::Stage::persistence));
+                 if (r.turn.steps > 0) {
+                   const VisitReport::Turn& t = r.turn;
+                   std::string turn = printf_string(
+                       "      turn: %u steps: %u from edges, %u from profiles, %u from weak "
+                       "profiles, %u by the loop closure, %u odometry (residual %+.2f deg%s); %u "
+                       "bare views",
+                       t.steps, t.from_edges, t.from_profiles, t.from_weak_profiles,
+                       t.by_loop_closure, t.odometry, t.residual_deg,
+                       t.consistent ? "" : ", inconsistent", t.bare_views);
+                   if (!true_angles.empty() && true_angles.size() == t.headings_deg.size()) {
+                     double worst = 0.0;
+                     for (std::size_t k = 0; k < true_angles.size(); ++k) {
+                       const double e = std::remainder(
+                           t.headings_deg[k] - (true_angles[k] - true_angles[0]), 360.0);
+                       worst = std::max(worst, std::fabs(e));
+                     }
+                     turn += printf_string("; headings max error %.2f deg", worst);
+                   }
+                   out << turn << '\n';
+                 }
                  if (!r.error.empty() && r.decision != Decision::failed) {
                    out << "      warning: " << r.error << '\n';
                    ++failures;

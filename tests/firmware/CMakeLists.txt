@@ -31,3 +31,16 @@ add_dependencies(test_main_job marvel)
 add_test(NAME "marvel: main job over the recorded tour" COMMAND test_main_job)
 set_tests_properties("marvel: main job over the recorded tour" PROPERTIES
   LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77 FIXTURES_REQUIRED marvel_tour)
+
+# The main job with the board's acquisition set to a robot turning in place, over a
+# robot-turning recording of the corridor that the test renders.
+add_executable(test_turning_job test_turning_job.cpp $<TARGET_OBJECTS:marvel_catch_main>)
+target_link_libraries(test_turning_job PRIVATE Catch2::Catch2 marvel_run_program)
+target_compile_definitions(test_turning_job PRIVATE
+  MARVEL_EXE="$<TARGET_FILE:marvel>" MARVEL_RENDER_EXE="$<TARGET_FILE:marvel-render>"
+  MARVEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+marvel_target_defaults(test_turning_job)
+add_dependencies(test_turning_job marvel marvel-render)
+add_test(NAME "marvel: main job of a robot turning in place" COMMAND test_turning_job)
+set_tests_properties("marvel: main job of a robot turning in place" PROPERTIES
+  LABELS integration TIMEOUT 300)
