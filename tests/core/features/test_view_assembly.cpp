@@ -727,6 +727,72 @@ TEST_CASE("the turning rotation: edges first, then profiles, then the odometry, 
   CHECK(refused.overlap_points > 0.0);  // the refused match's figures are kept
 }
 
+TEST_CASE("the turning rotation: weak profiles only for a step with a bare view") {
+  const StereoRig rig = thesis_rig();
+  static MatchScratch scratch;
+  static std::array<ViewProfile, 6> p{};
+  ViewProfile& bare_prev = p[0];
+  ViewProfile& bare_cur = p[1];
+  ViewProfile& textured_a = p[2];
+  ViewProfile& textured_b = p[3];
+  ViewProfile& weak_prev = p[4];
+  ViewProfile& weak_cur = p[5];
+  // Significant crossings: a bare wall (a few texture points, far too few to overlap), or
+  // unrelated textured views (many crossings, no common structure).
+  std::vector<Segment3> none;
+  std::vector<Eigen::Vector3d> sparse;
+  random_segments(11u, 0, 30, none, sparse);
+  REQUIRE(build_view_profile(crossings_of(rig, none, sparse, 0.0), rig, {}, bare_prev));
+  REQUIRE(build_view_profile(crossings_of(rig, none, sparse, 20.6), rig, {}, bare_cur));
+  std::vector<Segment3> room_a, room_b;
+  std::vector<Eigen::Vector3d> texture_a, texture_b;
+  random_segments(12u, 60, 3000, room_a, texture_a);
+  random_segments(13u, 60, 3000, room_b, texture_b);
+  REQUIRE(build_view_profile(crossings_of(rig, room_a, texture_a, 0.0), rig, {}, textured_a));
+  REQUIRE(build_view_profile(crossings_of(rig, room_b, texture_b, 20.6), rig, {}, textured_b));
+  // The weak crossings of the same two headings: the wall's faint texture.
+  std::vector<Segment3> faint;
+  std::vector<Eigen::Vector3d> speckle;
+  random_segments(14u, 0, 6000, faint, speckle);
+  REQUIRE(build_view_profile(crossings_of(rig, faint, speckle, 0.0), rig, {}, weak_prev));
+  REQUIRE(build_view_profile(crossings_of(rig, faint, speckle, 20.6), rig, {}, weak_cur));
+  const IntervalMatchParams params;
+  REQUIRE(is_bare_view(bare_prev, params.bare));
+  REQUIRE(is_bare_view(bare_cur, params.bare));
+  REQUIRE_FALSE(is_bare_view(textured_a, params.bare));
+  REQUIRE_FALSE(is_bare_view(textured_b, params.bare));
+  const auto step = [&](const ViewProfile& a, const ViewProfile& b, const ViewProfile* wa,
+                        const ViewProfile* wb) {
+    return measure_view_rotation_or_odometry(TurnViewFeatures{{}, &a, wa},
+                                             TurnViewFeatures{{}, &b, wb}, rig, 20.0, params,
+                                             scratch.view());
+  };
+  // Both views bare, or one: the weak profiles measure the step.
+  for (const ViewRotation& r : {step(bare_prev, bare_cur, &weak_prev, &weak_cur),
+                                step(bare_prev, textured_b, &weak_prev, &weak_cur),
+                                step(textured_a, bare_cur, &weak_prev, &weak_cur)}) {
+    CHECK(r.measured);
+    CHECK(r.source == RotationSource::weak_profiles);
+    CHECK(r.rotation_deg == Approx(20.6).margin(0.05));
+  }
+  // Two textured views whose profiles refuse: their weak profiles are not used.
+  const ViewRotation textured = step(textured_a, textured_b, &weak_prev, &weak_cur);
+  CHECK_FALSE(textured.measured);
+  CHECK(textured.source == RotationSource::odometry);
+  // A bare view without weak profiles: the odometry.
+  const ViewRotation missing = step(bare_prev, bare_cur, nullptr, &weak_cur);
+  CHECK_FALSE(missing.measured);
+  CHECK(missing.rotation_deg == 20.0);
+  // max_crossings 0 turns the weak profiles off.
+  IntervalMatchParams off = params;
+  off.bare.max_crossings = 0;
+  CHECK_FALSE(is_bare_view(bare_prev, off.bare));
+  CHECK_FALSE(measure_view_rotation_or_odometry(TurnViewFeatures{{}, &bare_prev, &weak_prev},
+                                                TurnViewFeatures{{}, &bare_cur, &weak_cur}, rig,
+                                                20.0, off, scratch.view())
+                  .measured);
+}
+
 namespace {
 
 /// One step of a turn: measured (its rotation as measured) or not (its odometry rotation).
