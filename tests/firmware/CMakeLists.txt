@@ -34,13 +34,8 @@ set_tests_properties("marvel: main job over the recorded tour" PROPERTIES
 
 # The main job with the board's acquisition set to a robot turning in place, over a
 # robot-turning recording of the corridor that the test renders.
-add_executable(test_turning_job test_turning_job.cpp $<TARGET_OBJECTS:marvel_catch_main>)
-target_link_libraries(test_turning_job PRIVATE Catch2::Catch2 marvel_run_program)
+marvel_test(test_turning_job SOURCES test_turning_job.cpp DEPS marvel_run_program
+  LABELS integration)
 target_compile_definitions(test_turning_job PRIVATE
-  MARVEL_EXE="$<TARGET_FILE:marvel>" MARVEL_RENDER_EXE="$<TARGET_FILE:marvel-render>"
-  MARVEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-marvel_target_defaults(test_turning_job)
+  MARVEL_EXE="$<TARGET_FILE:marvel>" MARVEL_RENDER_EXE="$<TARGET_FILE:marvel-render>")
 add_dependencies(test_turning_job marvel marvel-render)
-add_test(NAME "marvel: main job of a robot turning in place" COMMAND test_turning_job)
-set_tests_properties("marvel: main job of a robot turning in place" PROPERTIES
-  LABELS integration TIMEOUT 300)
