@@ -181,10 +181,19 @@ int main() {
   }
   if (!first || !last) return fail("odometry read");
   const double forward = last->pose.x_m - first->pose.x_m;
-  std::printf("odometry: %.3f m forward in %.3f s (expected %.3f m/s)\n", forward,
-              static_cast<double>(last->timestamp_ns - first->timestamp_ns) * 1e-9,
-              2 * 3.14159265 * odo_config.wheel_radius_m);
-  if (forward <= 0.0 || std::abs(last->pose.y_m) > 1e-3) return fail("odometry pose");
+  std::printf("odometry: %.3f m forward in %.3f s (expected %.3f m/s), y %.4f m, theta %.4f rad\n",
+              forward, static_cast<double>(last->timestamp_ns - first->timestamp_ns) * 1e-9,
+              2 * 3.14159265 * odo_config.wheel_radius_m, last->pose.y_m, last->pose.theta_rad);
+  // Both wheels turn forward at the same speed: a straight line. The two axes' estimates
+  // arrive at slightly different times on the emulated machine (a few ms apart under load),
+  // which turns the integrated pose by a few milliradians; a wrong wheel sign or radius would
+  // spin it or stop it instead.
+  const double seconds = static_cast<double>(last->timestamp_ns - first->timestamp_ns) * 1e-9;
+  const double expected = 2 * 3.14159265 * odo_config.wheel_radius_m * seconds;
+  if (!(forward > 0.5 * expected) || !(forward < 1.5 * expected) ||
+      std::abs(last->pose.y_m) > 0.02 * forward || std::abs(last->pose.theta_rad) > 0.05) {
+    return fail("odometry pose");
+  }
 
   const auto counters = (*host_bus)->counters();
   std::printf("ok: rx %llu tx %llu errors %llu dropped %llu\n",
