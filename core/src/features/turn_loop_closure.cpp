@@ -37,6 +37,10 @@ Result<LoopClosure> close_turn_loop(std::span<ViewRotation> steps,
   c.residual_deg = full - c.measured_sum_deg - unmeasured_sum;
   if (c.measured == c.steps) {
     c.consistent = std::abs(c.residual_deg) <= params.max_residual_deg;
+    if (c.consistent && params.spread_measured_residual) {
+      c.spread_deg = c.residual_deg / static_cast<double>(c.steps);
+      for (ViewRotation& s : steps) s.rotation_deg += c.spread_deg;
+    }
     return c;
   }
   // Each unmeasured step is scaled by the same factor: the residual shared by odometry angle.

@@ -6,7 +6,8 @@
 // the steps not measured from edges), DIAG_NOEDGES (profiles only), DIAG_BIN / DIAG_SPREAD /
 // DIAG_BANDS / DIAG_NOSIGNS / DIAG_MINPTS / DIAG_MINCORR / DIAG_RATIO (ProfileParams),
 // DIAG_BARE_BELOW / DIAG_BARE_CONTRAST / DIAG_BARE_CORR / DIAG_BARE_RATIO (BareViewParams;
-// DIAG_BARE_BELOW=0 turns the weak profiles off), DIAG_DUMP="<room> visit <n>" (that sequence's
+// DIAG_BARE_BELOW=0 turns the weak profiles off), DIAG_NO_SPREAD (LoopClosureParams::
+// spread_measured_residual off), DIAG_DUMP="<room> visit <n>" (that sequence's
 // left images as PGM files in the working directory).
 #include <catch2/catch.hpp>
 
@@ -270,7 +271,9 @@ void evaluate(const TurnSequence& t, const core::StereoRig& rig, const IntervalM
           raw ? std::fabs(raw->rotation_deg - truth[s]) : -1.0);
     }
   }
-  const auto closure = core::features::close_turn_loop(rotations, LoopClosureParams{});
+  LoopClosureParams closure_params;
+  if (std::getenv("DIAG_NO_SPREAD") != nullptr) closure_params.spread_measured_residual = false;
+  const auto closure = core::features::close_turn_loop(rotations, closure_params);
   REQUIRE(closure.has_value());
   if (!closure->consistent) ++o.inconsistent;
   if (closure->measured == closure->steps) o.residuals.push_back(std::fabs(closure->residual_deg));
@@ -445,11 +448,13 @@ TurnRun run_turns(int first, int last) {
 /// the loop closure), the measured sources' accuracy, and no false measurement. Measured over
 /// trials 1-12 (1080 steps, the 18th of each turn from the last view back to the first): 819
 /// steps from edges (max 0.223 deg), 198 from profiles (max 0.074), 59 from weak profiles (max
-/// 0.143), 4 not measured, each alone in its turn (after the loop closure max 0.206); all steps
-/// median 0.014, max 0.223 deg; the fully measured turns close to within 0.467 deg (corridor
-/// trial 10: the sum of 18 measured errors). Without the weak profiles (DIAG_BARE_BELOW=0) 33
-/// steps are not measured, in runs of up to four along the corridor's bare wall, and the max
-/// after the loop closure is 2.356 deg. The bars keep about a factor of 1.3-2 over these.
+/// 0.143), 4 not measured, each alone in its turn (after the loop closure max 0.206); the fully
+/// measured turns close to within 0.467 deg (corridor trial 10: the sum of 18 measured errors),
+/// which the loop closure shares among their steps; all steps median 0.014, max 0.207 deg; the
+/// views' headings max 0.227 deg (0.480 without the sharing, DIAG_NO_SPREAD). Without the weak
+/// profiles (DIAG_BARE_BELOW=0) 63 steps are not measured, in runs of up to four along the
+/// corridor's bare wall, and the max after the loop closure is 2.025 deg. The bars keep about a
+/// factor of 1.3-2 over these.
 void check_turns(const TurnRun& run, int trials) {
   const Outcome& total = run.total;
   CHECK(median(total.all) <= 0.05);
@@ -463,6 +468,7 @@ void check_turns(const TurnRun& run, int trials) {
   CHECK(total.edges.size() + total.profiles.size() + total.weak.size() >=
         static_cast<std::size_t>(trials) * 85u);
   CHECK(max_of(total.all) <= 1.5);
+  CHECK(max_of(total.headings) <= 0.4);
   // Views 60 to 180 deg apart share nothing, nor does a window 10 deg off the odometry: the
   // profile matches must refuse them (significant crossings: at most 1 %; weak ones: none).
   CHECK(run.false_accepted * 100u <= run.false_trials);

@@ -871,23 +871,43 @@ TEST_CASE("loop closure: several unmeasured steps share the residual by their od
   CHECK(right[2].rotation_deg == Approx(-90.5).margin(1e-9));
 }
 
-TEST_CASE("loop closure: with every step measured the residual is the consistency figure") {
+TEST_CASE(
+    "loop closure: with every step measured the residual is the consistency figure, shared "
+    "equally") {
   std::vector<ViewRotation> steps;
   for (int k = 0; k < 18; ++k)
     steps.push_back(turn_step(20.0 + (k % 2 == 0 ? 0.01 : -0.005), true));
   // 9 x 0.01 - 9 x 0.005 = 0.045 deg over a full turn.
   const std::vector<ViewRotation> before = steps;
-  const auto c = close_turn_loop(steps, {});
-  REQUIRE(c.has_value());
-  CHECK(c->consistent);
-  CHECK(c->measured == 18);
-  CHECK(c->corrected == 0);
-  CHECK(c->residual_deg == Approx(-0.045).margin(1e-9));
-  CHECK(c->max_correction_deg == 0.0);
+  LoopClosureParams keep;
+  keep.spread_measured_residual = false;
+  const auto kept = close_turn_loop(steps, keep);
+  REQUIRE(kept.has_value());
+  CHECK(kept->consistent);
+  CHECK(kept->measured == 18);
+  CHECK(kept->corrected == 0);
+  CHECK(kept->residual_deg == Approx(-0.045).margin(1e-9));
+  CHECK(kept->max_correction_deg == 0.0);
+  CHECK(kept->spread_deg == 0.0);
   for (std::size_t k = 0; k < steps.size(); ++k) {
     CHECK(steps[k].rotation_deg == before[k].rotation_deg);
     CHECK(steps[k].source == RotationSource::edges);
   }
+  // The default: each step gets an 18th of the residual, and the turn sums to 360 deg.
+  const auto c = close_turn_loop(steps, {});
+  REQUIRE(c.has_value());
+  CHECK(c->consistent);
+  CHECK(c->corrected == 0);
+  CHECK(c->residual_deg == Approx(-0.045).margin(1e-9));
+  CHECK(c->spread_deg == Approx(-0.0025).margin(1e-12));
+  double sum = 0.0;
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    CHECK(steps[k].rotation_deg == Approx(before[k].rotation_deg - 0.0025).margin(1e-12));
+    CHECK(steps[k].measured);
+    CHECK(steps[k].source == RotationSource::edges);
+    sum += steps[k].rotation_deg;
+  }
+  CHECK(sum == Approx(360.0).margin(1e-9));
 }
 
 TEST_CASE("loop closure: a wrong measurement is reported, and changes nothing") {

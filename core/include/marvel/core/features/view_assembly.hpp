@@ -342,6 +342,12 @@ struct LoopClosureParams {
   /// inconsistent (a wrong measurement, or odometry worse than the measurement's own search
   /// window, IntervalMatchParams::odometry_tolerance_deg).
   double max_correction_deg = 5.0;
+  /// Every step measured and the residual within max_residual_deg: share the residual equally
+  /// among the steps (the least-squares split for measurement errors of equal variance, which
+  /// keeps the headings of the later views from collecting the earlier steps' errors: over
+  /// trials 1-12 of the rendered turns the views' heading error max 0.480 -> 0.227 deg); false
+  /// keeps the measured steps as they are.
+  bool spread_measured_residual = true;
 };
 
 /// What close_turn_loop found and did.
@@ -354,6 +360,9 @@ struct LoopClosure {
   /// odometry of the unmeasured ones): with every step measured, the consistency figure of the
   /// measurements; otherwise what the unmeasured steps share.
   double residual_deg = 0.0;
+  /// Every step measured and spread_measured_residual: what each step was given (residual_deg
+  /// / steps); 0 otherwise.
+  double spread_deg = 0.0;
   /// Largest |change| made (or, when inconsistent, that would have been made) to an unmeasured
   /// step's rotation; 0 when every step is measured.
   double max_correction_deg = 0.0;
@@ -369,7 +378,8 @@ struct LoopClosure {
 /// in proportion to their odometry rotations: one unmeasured step becomes exact up to the sum
 /// of the measurement errors, several keep the ratios of their odometry (wheel slip scales a
 /// turn). Changed steps get source loop_closure (`measured` stays false). With every step
-/// measured nothing changes and the residual is the consistency figure. An inconsistent closure
+/// measured the residual is the consistency figure, and with spread_measured_residual each step
+/// gets an equal share of it (sources unchanged). An inconsistent closure
 /// is reported (`consistent` false) and changes nothing. O(steps), no storage. Errors:
 /// invalid_argument for no steps, a non-finite rotation, bad parameters, or an unmeasured step
 /// whose odometry rotation is zero or turns against full_turn_deg (no weight).
