@@ -73,7 +73,7 @@ TEST_CASE("marvel on a robot turning in place measures the turn from the images"
   CHECK(edges + profiles + weak + closed + odometry == steps);
   CHECK(odometry == 0);
   // The corridor's bare wall: some views are bare and their steps are measured on the weak
-  // crossings (measured: 4 bare views, 5 steps; every heading within 0.09 deg of the truth).
+  // crossings (measured: 4 bare views, 5 steps; every heading within 0.06 deg of the truth).
   CHECK(bare >= 1);
   CHECK(weak >= 1);
   CHECK(edges + profiles + weak >= 17);
