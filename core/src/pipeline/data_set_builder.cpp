@@ -196,6 +196,7 @@ Result<void> DataSetBuilder::build_turn_view(ConstImageU8 left) noexcept {
   }
   current_weak_.width = left.width();
   current_weak_.height = left.height();
+  current_weak_.view = views_;
   current_weak_.built = false;
   current_weak_.bare = features::is_bare_view(current_profile_, t.rotation.bare);
   current_.bare_view = current_weak_.bare;
@@ -219,6 +220,11 @@ Result<std::uint32_t> DataSetBuilder::build_weak(WeakSlot& slot) noexcept {
                                            weak_points_, weak_contours_, *slot.profile);
   if (!weak) return std::unexpected(weak.error());
   slot.built = true;
+  // View 0's profile, built for the first step, also serves the step back to it.
+  if (slot.view == 0 && &slot != &first_weak_ && !first_weak_.built) {
+    *first_weak_.profile = *slot.profile;
+    first_weak_.built = true;
+  }
   return 1u;
 }
 
@@ -232,11 +238,13 @@ void DataSetBuilder::measure_rotation(double heading_deg) noexcept {
   if (views_ == 0) {
     copy_edges(current_image_edges_, first_image_edges_);
     first_profile_ = current_profile_;
-    std::copy(current_weak_.pixels.begin(), current_weak_.pixels.end(), first_weak_.pixels.begin());
+    const auto pixels = static_cast<std::ptrdiff_t>(current_weak_.width) * current_weak_.height;
+    std::copy_n(current_weak_.pixels.begin(), pixels, first_weak_.pixels.begin());
     first_weak_.width = current_weak_.width;
     first_weak_.height = current_weak_.height;
+    first_weak_.view = 0;
     first_weak_.bare = current_weak_.bare;
-    first_weak_.built = false;  // built from the copy if the step back to it needs it
+    first_weak_.built = false;  // built once a step needs it (build_weak keeps it here too)
     current_.heading_deg = 0.0;
   } else {
     current_.rotation = features::measure_view_rotation_or_odometry(

@@ -487,8 +487,8 @@ TEST_CASE(
   CHECK(reports[0].weak_passes == 0u);
   CHECK(reports[1].weak_passes == 2u);
   CHECK(b.view_rotations()[0].source == core::features::RotationSource::weak_profiles);
-  // The step from the last view back to the first: the first view's weak profile rebuilt by
-  // finish() from its kept image.
+  // The step from the last view back to the first: the first view's weak profile, kept from
+  // view 1's pass (finish() builds it from the kept image when no earlier step needed it).
   CHECK(b.view_rotations()[17].source == core::features::RotationSource::weak_profiles);
   CHECK(b.loop_closure().measured == 18u);
   CHECK(b.loop_closure().consistent);

@@ -229,8 +229,9 @@ class DataSetBuilder {
     features::ViewProfile* profile = nullptr;
     int width = 0;
     int height = 0;
-    bool bare = false;   ///< The view is bare (features::is_bare_view).
-    bool built = false;  ///< `profile` is this view's weak profile.
+    std::uint32_t view = 0;  ///< The view it holds.
+    bool bare = false;       ///< The view is bare (features::is_bare_view).
+    bool built = false;      ///< `profile` is this view's weak profile.
   };
   WeakSlot first_weak_;
   WeakSlot previous_weak_;
