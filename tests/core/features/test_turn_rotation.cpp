@@ -176,6 +176,14 @@ struct Outcome {
   std::size_t weak_off_accepted = 0;
 };
 
+/// The profile match's parameters without its acceptance tests (diagnosis: what they refuse).
+IntervalMatchParams without_acceptance_tests(IntervalMatchParams p) {
+  p.profile.min_overlap_points = 0.0;
+  p.profile.min_correlation = -1.0;
+  p.profile.max_runner_up_ratio = 1e9;
+  return p;
+}
+
 /// The 17 steps between successive views and the step from the last view back to the first
 /// (its odometry: the full turn minus the rotations so far), then the loop closure.
 void evaluate(const TurnSequence& t, const core::StereoRig& rig, const IntervalMatchParams& params,
@@ -204,10 +212,7 @@ void evaluate(const TurnSequence& t, const core::StereoRig& rig, const IntervalM
         r.source != RotationSource::profiles) {
       const IntervalMatchParams weak = core::features::weak_match_params(params);
       if (diag) {
-        IntervalMatchParams open = weak;
-        open.profile.min_overlap_points = 0.0;
-        open.profile.min_correlation = -1.0;
-        open.profile.max_runner_up_ratio = 1e9;
+        const IntervalMatchParams open = without_acceptance_tests(weak);
         const auto raw =
             core::features::measure_view_rotation_from_profiles(*a.weak, *b.weak, odometry, open);
         if (raw) {
@@ -256,10 +261,7 @@ void evaluate(const TurnSequence& t, const core::StereoRig& rig, const IntervalM
     if (r.source == RotationSource::odometry) o.odometry.push_back(e);
     if (diag && r.source != RotationSource::edges && r.source != RotationSource::weak_profiles) {
       // The profile match without its acceptance tests, to see what they refuse.
-      IntervalMatchParams open = params;
-      open.profile.min_overlap_points = 0.0;
-      open.profile.min_correlation = -1.0;
-      open.profile.max_runner_up_ratio = 1e9;
+      const IntervalMatchParams open = without_acceptance_tests(params);
       const auto raw = core::features::measure_view_rotation_from_profiles(*a.profile, *b.profile,
                                                                            odometry, open);
       std::printf(
