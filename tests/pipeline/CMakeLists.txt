@@ -5,5 +5,5 @@ marvel_test(test_pipeline
   LABELS integration)
 marvel_test(bench_pipeline
   SOURCES bench_pipeline.cpp
-  DEPS marvel_world marvel_core
+  DEPS marvel_world marvel_core marvel_fnv1a
   LABELS bench)

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "fnv1a.hpp"
 #include "marvel/core/arena.hpp"
 #include "marvel/core/features/floor_grid.hpp"
 #include "marvel/core/features/vertical_edges.hpp"
@@ -61,25 +62,7 @@ double median_of(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-/// FNV-1a (64 bit) over the bytes of values, field by field (no struct padding).
-struct Fnv1a {
-  std::uint64_t h = 14695981039346656037ull;
-  void bytes(const void* p, std::size_t n) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
-  }
-  template <typename T>
-  void add(const T& v) {
-    unsigned char b[sizeof(T)];
-    std::memcpy(b, &v, sizeof(T));
-    bytes(b, sizeof(T));
-  }
-  void add(const core::features::RobotPoint& p) {
-    add(p.x_mm);
-    add(p.y_mm);
-    add(p.z_mm);
-  }
-};
+using test::Fnv1a;
 
 std::uint64_t fingerprint(std::span<const core::features::VerticalEdge> edges) {
   Fnv1a f;

@@ -32,3 +32,7 @@ target_include_directories(marvel_run_program INTERFACE "${CMAKE_CURRENT_SOURCE_
 add_library(marvel_turn_trials INTERFACE)
 target_include_directories(marvel_turn_trials INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(marvel_turn_trials INTERFACE marvel_world)
+
+# marvel_fnv1a: header-only, the FNV-1a fingerprints of the benchmarks' --hash modes (fnv1a.hpp).
+add_library(marvel_fnv1a INTERFACE)
+target_include_directories(marvel_fnv1a INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")

@@ -19,7 +19,8 @@ target_include_directories(test_middlebury PRIVATE "${PROJECT_SOURCE_DIR}/tools/
 target_include_directories(test_middlebury SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 marvel_executable(bench_stereo
   SOURCES bench_stereo.cpp
-  DEPS marvel_core marvel_imageio marvel_world opencv_core opencv_calib3d opencv_imgproc)
+  DEPS marvel_core marvel_imageio marvel_world marvel_fnv1a opencv_core opencv_calib3d
+    opencv_imgproc)
 target_include_directories(bench_stereo PRIVATE "${PROJECT_SOURCE_DIR}/tools/stereo/src")
 target_include_directories(bench_stereo SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(bench_stereo PRIVATE

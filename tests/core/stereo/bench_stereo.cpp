@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "fnv1a.hpp"
 #include "marvel/core/stereo/matcher.hpp"
 #include "marvel/sim/world/acquisition.hpp"
 #include "marvel/sim/world/render.hpp"
@@ -74,18 +75,7 @@ struct PairTimes {
 
 bool g_stats = false;  // --stats: per-channel counts of every pair
 
-/// FNV-1a over raw bytes (the --hash mode's output fingerprint).
-struct Fnv {
-  std::uint64_t h = 1469598103934665603ull;
-  void add(const void* data, std::size_t n) {
-    const auto* b = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
-  }
-  template <class T>
-  void add_value(const T& v) {
-    add(&v, sizeof v);
-  }
-};
+using marvel::test::Fnv1a;
 
 /// --hash: one matcher run of a pair; prints fingerprints of the edge points (input of the
 /// matcher) and of everything the matcher wrote (output edgels field by field, every channel's
@@ -100,35 +90,35 @@ void hash_pair(const char* name, const BenchPair& p, StereoWorkspace<P>& ws,
     std::printf("%s: matcher error\n", name);
     std::exit(1);
   }
-  Fnv edges;
-  Fnv match;
+  Fnv1a edges;
+  Fnv1a match;
   for (std::size_t s = 0; s < st->scales; ++s) {
     for (const EdgePoint& e : ws.left_points(s)) {
-      edges.add_value(e.x_px);
-      edges.add_value(e.y_px);
-      edges.add_value(e.sign);
-      edges.add_value(e.contour);
-      edges.add_value(e.x_pixel);
+      edges.add(e.x_px);
+      edges.add(e.y_px);
+      edges.add(e.sign);
+      edges.add(e.contour);
+      edges.add(e.x_pixel);
     }
-    match.add(ws.stage_marks(s).data(), ws.stage_marks(s).size());
-    match.add(ws.point_disparities(s).data(), ws.point_disparities(s).size_bytes());
+    match.bytes(ws.stage_marks(s).data(), ws.stage_marks(s).size());
+    match.bytes(ws.point_disparities(s).data(), ws.point_disparities(s).size_bytes());
     const ScaleMatchStats& c = st->scale[s];
-    match.add_value(c.plane);
+    match.add(c.plane);
     const std::uint32_t counts[] = {
         c.right_dropped,    c.after_matching,           c.after_extension,   c.after_figural,
         c.after_gradient,   c.after_subsumption,        c.after_consistency, c.output,
         c.coarse_resolved,  c.coarse_rejected,          c.not_unique,        c.removed_recheck,
         c.skipped_contours, c.figural_continuity_length};
-    match.add(counts, sizeof counts);
+    match.bytes(counts, sizeof counts);
   }
   for (const MatchedEdgel& e : out.items()) {
-    match.add_value(e.x_left_px);
-    match.add_value(e.y_px);
-    match.add_value(e.disparity_px);
-    match.add_value(e.contour);
-    match.add_value(e.sign);
-    match.add_value(e.scale);
-    match.add_value(e.interpolated);
+    match.add(e.x_left_px);
+    match.add(e.y_px);
+    match.add(e.disparity_px);
+    match.add(e.contour);
+    match.add(e.sign);
+    match.add(e.scale);
+    match.add(e.interpolated);
   }
   std::printf("%-28s edges %016llx  matcher %016llx  matched %u\n", name,
               static_cast<unsigned long long>(edges.h), static_cast<unsigned long long>(match.h),
