@@ -175,26 +175,37 @@ std::vector<Segment> reference_split_and_merge(std::span<const Eigen::Vector3d> 
 
 }  // namespace
 
+namespace {
+
+/// 1-8 straight legs of 2-60 unit steps in random directions, each point with uniform noise of
+/// a random amplitude (0.2-1.8): many split decisions close to the tolerance.
+std::vector<Eigen::Vector3d> random_polyline(std::mt19937& rng) {
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_int_distribution<int> legs(1, 8);
+  std::uniform_int_distribution<int> length(2, 60);
+  std::vector<Eigen::Vector3d> points;
+  Eigen::Vector3d p(0.0, 0.0, 0.0);
+  const double noise = 0.2 + 0.8 * (unit(rng) + 1.0);
+  for (int leg = legs(rng); leg > 0; --leg) {
+    const Eigen::Vector3d d = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+    for (int i = length(rng); i > 0; --i) {
+      p += d;
+      points.push_back(p + noise * Eigen::Vector3d(unit(rng), unit(rng), unit(rng)));
+    }
+  }
+  return points;
+}
+
+}  // namespace
+
 TEST_CASE("split-and-merge gives exactly the segments of fitting every segment and pair") {
   // Random polylines with noise: legs of random direction and length, points about 1 apart,
   // with noise near the tolerance so that many decisions are close.
   std::mt19937 rng(2024u);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  std::uniform_int_distribution<int> legs(1, 8);
-  std::uniform_int_distribution<int> length(2, 60);
   std::array<Segment, 128> storage{};
   std::size_t segments_seen = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    std::vector<Eigen::Vector3d> points;
-    Eigen::Vector3d p(0.0, 0.0, 0.0);
-    const double noise = 0.2 + 0.8 * (unit(rng) + 1.0);
-    for (int leg = legs(rng); leg > 0; --leg) {
-      const Eigen::Vector3d d = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
-      for (int i = length(rng); i > 0; --i) {
-        p += d;
-        points.push_back(p + noise * Eigen::Vector3d(unit(rng), unit(rng), unit(rng)));
-      }
-    }
+    const std::vector<Eigen::Vector3d> points = random_polyline(rng);
     if (points.size() < 2) continue;
     for (const double tolerance : {0.5, 1.5, 3.0}) {
       Bounded<Segment> out(storage);
@@ -214,25 +225,13 @@ TEST_CASE("split-and-merge gives exactly the segments of fitting every segment a
 
 TEST_CASE("split-and-merge's axes are fit_line's, bit for bit, and leave the segments unchanged") {
   std::mt19937 rng(77u);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  std::uniform_int_distribution<int> legs(1, 8);
-  std::uniform_int_distribution<int> length(2, 60);
   std::array<Segment, 128> plain_storage{};
   std::array<Segment, 128> storage{};
   std::vector<double> axes(kAxisValues * storage.size());
   std::size_t known = 0;
   std::size_t unknown = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    std::vector<Eigen::Vector3d> points;
-    Eigen::Vector3d p(0.0, 0.0, 0.0);
-    const double noise = 0.2 + 0.8 * (unit(rng) + 1.0);
-    for (int leg = legs(rng); leg > 0; --leg) {
-      const Eigen::Vector3d d = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
-      for (int i = length(rng); i > 0; --i) {
-        p += d;
-        points.push_back(p + noise * Eigen::Vector3d(unit(rng), unit(rng), unit(rng)));
-      }
-    }
+    const std::vector<Eigen::Vector3d> points = random_polyline(rng);
     if (points.size() < 2) continue;
     for (const double tolerance : {0.5, 1.5, 3.0}) {
       Bounded<Segment> plain(plain_storage);
