@@ -64,10 +64,17 @@ double median_of(std::vector<double> v) {
 
 using test::Fnv1a;
 
-std::uint64_t fingerprint(std::span<const core::features::VerticalEdge> edges) {
+/// FNV-1a of a list: its size, then `fields` of every item.
+template <class T, class Fields>
+std::uint64_t fingerprint_of(std::span<const T> items, Fields fields) {
   Fnv1a f;
-  f.add(edges.size());
-  for (const core::features::VerticalEdge& e : edges) {
+  f.add(items.size());
+  for (const T& item : items) fields(f, item);
+  return f.h;
+}
+
+std::uint64_t fingerprint(std::span<const core::features::VerticalEdge> edges) {
+  return fingerprint_of(edges, [](Fnv1a& f, const core::features::VerticalEdge& e) {
     f.add(e.bottom);
     f.add(e.top);
     f.add(e.midpoint);
@@ -81,31 +88,24 @@ std::uint64_t fingerprint(std::span<const core::features::VerticalEdge> edges) {
     f.add(e.contour);
     f.add(e.view);
     f.add(e.sign);
-  }
-  return f.h;
+  });
 }
 
 std::uint64_t fingerprint(std::span<const core::features::DataPoint> points) {
-  Fnv1a f;
-  f.add(points.size());
-  for (const core::features::DataPoint& p : points) {
+  return fingerprint_of(points, [](Fnv1a& f, const core::features::DataPoint& p) {
     f.add(p.x_ft);
     f.add(p.y_ft);
     f.add(p.weight);
-  }
-  return f.h;
+  });
 }
 
 std::uint64_t fingerprint(std::span<const core::features::ImageEdge> edges) {
-  Fnv1a f;
-  f.add(edges.size());
-  for (const core::features::ImageEdge& e : edges) {
+  return fingerprint_of(edges, [](Fnv1a& f, const core::features::ImageEdge& e) {
     f.add(e.column_px);
     f.add(e.sign);
     f.add(e.length_px);
     f.add(e.disparity_px);
-  }
-  return f.h;
+  });
 }
 
 /// The benchmark's data set: Room 914, visit 1, 8 turntable views rendered with the thesis rig,
