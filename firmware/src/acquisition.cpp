@@ -27,14 +27,31 @@ std::string_view to_string(AcquisitionStage stage) noexcept {
   return "acquisition";
 }
 
-std::string AcquisitionFailure::describe() const {
+std::string_view to_string(VisitPhase phase) noexcept {
+  switch (phase) {
+    case VisitPhase::home: return "home";
+    case VisitPhase::move: return "move";
+    case VisitPhase::capture: return "capture";
+    case VisitPhase::processing: return "processing";
+    case VisitPhase::floor_grid: return "floor_grid";
+    case VisitPhase::recognition: return "recognition";
+  }
+  return "visit";
+}
+
+std::string AcquisitionFailure::where() const {
   std::string text;
   if (view >= 0) {
-    char where[64];
-    std::snprintf(where, sizeof where, "view %d (%g deg): ", view, angle_deg);
-    text = where;
+    char at[64];
+    std::snprintf(at, sizeof at, "view %d (%g deg): ", view, angle_deg);
+    text = at;
   }
   text += to_string(stage);
+  return text;
+}
+
+std::string AcquisitionFailure::describe() const {
+  std::string text = where();
   text += ": ";
   text += hal::to_string(error);
   return text;
@@ -60,6 +77,21 @@ bool Acquisition::fail(AcquisitionStage stage, int view, double angle_deg,
   return false;
 }
 
+bool Acquisition::ask(const AcquisitionDevices& d, VisitPhase phase, int view,
+                      double angle_deg) const {
+  return !d.progress || d.progress(VisitProgress{phase, view, settings_.views, angle_deg});
+}
+
+hal::Result<void> Acquisition::wait_idle(const AcquisitionDevices& d, VisitPhase phase, int view,
+                                         double angle_deg, std::uint64_t timeout_ns) {
+  const auto keep_waiting = [&] { return ask(d, phase, view, angle_deg); };
+  auto idle = hal::wait_until_idle(d.turntable, d.clock, timeout_ns, settings_.poll_period_ns,
+                                   keep_waiting);
+  // Stopped on request: the table stops where it is (its position stays known).
+  if (!idle && idle.error() == hal::Error::cancelled) (void)d.turntable.stop();
+  return idle;
+}
+
 bool Acquisition::run(const AcquisitionDevices& d, ViewCallback on_view) {
   acquired_ = 0;
   failure_.reset();
@@ -68,12 +100,13 @@ bool Acquisition::run(const AcquisitionDevices& d, ViewCallback on_view) {
   home_ns_ = 0;
   const hal::Clock& timing = d.timing_clock != nullptr ? *d.timing_clock : d.clock;
   const std::uint64_t home_start = timing.now_ns();
+  if (!ask(d, VisitPhase::home, -1, 0.0)) {
+    return fail(AcquisitionStage::home, -1, 0.0, hal::Error::cancelled);
+  }
   if (auto homed = d.turntable.home(); !homed) {
     return fail(AcquisitionStage::home, -1, 0.0, homed.error());
   }
-  if (auto idle = hal::wait_until_idle(d.turntable, d.clock, settings_.home_timeout_ns,
-                                       settings_.poll_period_ns);
-      !idle) {
+  if (auto idle = wait_idle(d, VisitPhase::home, -1, 0.0, settings_.home_timeout_ns); !idle) {
     return fail(AcquisitionStage::home, -1, 0.0, idle.error());
   }
   home_ns_ = timing.now_ns() - home_start;
@@ -102,12 +135,14 @@ bool Acquisition::acquire_views(const AcquisitionDevices& d, const hal::Clock& t
         complete = fail(AcquisitionStage::move, v, angle, moved.error());
         break;
       }
-      if (auto idle = hal::wait_until_idle(d.turntable, d.clock, settings_.move_timeout_ns,
-                                           settings_.poll_period_ns);
-          !idle) {
+      if (auto idle = wait_idle(d, VisitPhase::move, v, angle, settings_.move_timeout_ns); !idle) {
         complete = fail(AcquisitionStage::move, v, angle, idle.error());
         break;
       }
+    }
+    if (!ask(d, VisitPhase::capture, v, angle)) {
+      complete = fail(AcquisitionStage::capture, v, angle, hal::Error::cancelled);
+      break;
     }
     const auto frame = d.camera.capture(view.left, view.right, settings_.capture_timeout_ns);
     if (!frame) {
@@ -126,6 +161,10 @@ bool Acquisition::acquire_views(const AcquisitionDevices& d, const hal::Clock& t
     }
     view.acquire_ns = timing.now_ns() - start_ns + (v == 0 ? home_ns_ : 0);
     ++acquired_;
+    if (!ask(d, VisitPhase::processing, v, angle)) {
+      complete = fail(AcquisitionStage::view_callback, v, angle, hal::Error::cancelled);
+      break;
+    }
     if (on_view && !on_view(view)) {
       complete = fail(AcquisitionStage::view_callback, v, angle, hal::Error::fault);
       break;

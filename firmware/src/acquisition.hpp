@@ -12,11 +12,37 @@
 
 #include "marvel/core/image.hpp"
 #include "marvel/hal/clock.hpp"
+#include "marvel/hal/function_ref.hpp"
 #include "marvel/hal/odometry.hpp"
 #include "marvel/hal/stereo_camera.hpp"
 #include "marvel/hal/turntable.hpp"
 
 namespace marvel::firmware {
+
+/// What a running visit is doing: the acquisition's phases, then the mission's.
+enum class VisitPhase : std::uint8_t {
+  home,         ///< Homing the turntable.
+  move,         ///< Moving to a view.
+  capture,      ///< Capturing a view's pair.
+  processing,   ///< A view's matching, vertical edges and assembly.
+  floor_grid,   ///< The data set from all views.
+  recognition,  ///< Recognition against the candidate models.
+};
+[[nodiscard]] std::string_view to_string(VisitPhase phase) noexcept;
+
+/// Where a running visit is, for a progress check.
+struct VisitProgress {
+  VisitPhase phase = VisitPhase::home;
+  int view = -1;           ///< The view (from 0); -1 before the views.
+  int views = 0;           ///< Views of the visit.
+  double angle_deg = 0.0;  ///< The view's commanded angle.
+};
+
+/// Called while a visit runs: at every turntable poll (homing and moves), before each capture,
+/// before each view's processing, and by the mission before its floor grid and recognition.
+/// Returning false stops the visit there (Error::cancelled; the turntable is stopped). Called
+/// inside the view loop: it must not allocate. A non-owning reference (hal::FunctionRef).
+using ProgressCheck = hal::FunctionRef<bool(const VisitProgress&)>;
 
 /// The devices of one acquisition. `clock` paces the devices (turntable service, waits);
 /// `timing_clock` measures the view times (null: `clock`).
@@ -26,6 +52,7 @@ struct AcquisitionDevices {
   hal::Odometry* odometry = nullptr;  ///< Optional: read at every view when present.
   hal::Clock& clock;
   const hal::Clock* timing_clock = nullptr;
+  ProgressCheck progress{};  ///< Optional: asked at every step whether to go on.
 };
 
 /// What one acquisition does. Angles in degrees; times in nanoseconds.
@@ -66,7 +93,8 @@ enum class AcquisitionStage : std::uint8_t {
 };
 [[nodiscard]] std::string_view to_string(AcquisitionStage stage) noexcept;
 
-/// A failed acquisition: plain data, set inside the loop without allocating.
+/// A failed acquisition: plain data, set inside the loop without allocating. One stopped by its
+/// progress check failed at the stage it was in, with Error::cancelled.
 struct AcquisitionFailure {
   AcquisitionStage stage = AcquisitionStage::home;
   int view = -1;  ///< -1 before the views (home, camera start).
@@ -74,28 +102,14 @@ struct AcquisitionFailure {
   hal::Error error = hal::Error::io_error;
   /// "home: timeout", "view 3 (135 deg): capture: timeout". Allocates: after the loop only.
   [[nodiscard]] std::string describe() const;
+  /// Where it stopped: "home", "view 3 (135 deg): capture".
+  [[nodiscard]] std::string where() const;
 };
 
 /// Called after each view is captured (inside the loop: must not allocate on its success
 /// path). Returns false to stop the acquisition (AcquisitionStage::view_callback). A
 /// non-owning reference to a callable `bool(const AcquiredView&)`, which must outlive it.
-class ViewCallback {
- public:
-  ViewCallback() noexcept = default;
-  template <class F>
-  requires(!std::is_same_v<std::remove_cv_t<F>, ViewCallback>) ViewCallback(F& callable)
-  noexcept  // NOLINT(google-explicit-constructor)
-      : object_(const_cast<void*>(static_cast<const void*>(&callable))),
-        call_([](void* object, const AcquiredView& view) -> bool {
-          return (*static_cast<F*>(object))(view);
-        }) {}
-  [[nodiscard]] explicit operator bool() const noexcept { return call_ != nullptr; }
-  bool operator()(const AcquiredView& view) const { return call_(object_, view); }
-
- private:
-  void* object_ = nullptr;
-  bool (*call_)(void*, const AcquiredView&) = nullptr;
-};
+using ViewCallback = hal::FunctionRef<bool(const AcquiredView&)>;
 
 /// Hooks at the start and end of the view loop of every acquisition (after the turntable was
 /// homed and the camera started; at its end, before any error text is composed). For tests and
@@ -144,6 +158,13 @@ class Acquisition {
 
  private:
   bool fail(AcquisitionStage stage, int view, double angle_deg, hal::Error error) noexcept;
+  /// The progress check's answer (true without one).
+  [[nodiscard]] bool ask(const AcquisitionDevices& d, VisitPhase phase, int view,
+                         double angle_deg) const;
+  /// Waits for the turntable, asking the progress check at every poll; stops the table when
+  /// the check says stop.
+  hal::Result<void> wait_idle(const AcquisitionDevices& d, VisitPhase phase, int view,
+                              double angle_deg, std::uint64_t timeout_ns);
   bool acquire_views(const AcquisitionDevices& devices, const hal::Clock& timing,
                      ViewCallback on_view);
 

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <utility>
 
 namespace marvel::firmware {
@@ -30,6 +31,15 @@ void LineReader::take(unsigned char c) noexcept {
   if (length_ < text_.size()) text_[length_++] = static_cast<char>(c);
 }
 
+void LineReader::discard() noexcept {
+  length_ = 0;
+  columns_ = 0;
+  longest_ = 0;
+  bad_byte_ = -1;
+  bad_column_ = 0;
+  after_cr_ = false;
+}
+
 LineReader::Line LineReader::end_line() noexcept {
   Line line;
   line.number = ++lines_;
@@ -47,11 +57,9 @@ LineReader::Line LineReader::end_line() noexcept {
   } else {
     line.text = std::string_view(text_.data(), length_);
   }
-  length_ = 0;
-  columns_ = 0;
-  longest_ = 0;
-  bad_byte_ = -1;
-  bad_column_ = 0;
+  const bool after_cr = after_cr_;
+  discard();
+  after_cr_ = after_cr;
   return line;
 }
 
@@ -94,11 +102,16 @@ Console::Console(hal::ConsoleLink& link, hal::Clock& clock, std::vector<ConsoleC
 void Console::handle(const LineReader::Line& line) {
   ++counters_.lines;
   reply_.clear();
+  busy_ = true;
+  abort_requested_ = false;
+  busy_read_ns_ = 0;
   if (!line.refusal.empty()) {
     reply_.error(std::string(line.refusal) + "; the line is ignored");
   } else {
     run_command(line.text, line.number);
   }
+  busy_ = false;
+  abort_requested_ = false;
   if (reply_.failed()) ++counters_.errors;
   if (!reply_.text().empty()) send(reply_.text());
 }
@@ -200,19 +213,82 @@ bool Console::telemetry(std::string_view text) {
   return send(telemetry_);
 }
 
-int Console::serve(std::uint64_t poll_ns, const std::function<bool()>& idle) {
-  std::array<std::byte, 256> buffer{};
-  while (!quit_ && !link_failed_) {
-    const auto readable = link_.wait_readable(poll_ns);
-    if (!readable) return readable.error() == hal::Error::closed ? 0 : 1;
-    if (*readable) {
-      const auto n = link_.read(buffer);
-      if (!n) return n.error() == hal::Error::closed ? 0 : 1;
-      reader_.feed(std::span<const std::byte>(buffer.data(), *n),
-                   [&](const LineReader::Line& line) {
-                     if (!quit_) handle(line);
-                   });
+void Console::read_link(std::uint64_t wait_ns) {
+  if (link_failed_ || link_closed_) return;
+  if (input_begin_ > 0) {  // room at the end for what arrives
+    std::memmove(input_.data(), input_.data() + input_begin_, input_end_ - input_begin_);
+    input_end_ -= input_begin_;
+    input_begin_ = 0;
+  }
+  if (input_end_ == input_.size()) return;  // full: the link keeps the rest
+  const auto stopped = [&](hal::Error e) {
+    (e == hal::Error::closed ? link_closed_ : link_failed_) = true;
+  };
+  const auto readable = link_.wait_readable(wait_ns);
+  if (!readable) return stopped(readable.error());
+  if (!*readable) return;
+  const auto n = link_.read(std::span(input_.data() + input_end_, input_.size() - input_end_));
+  if (!n) return stopped(n.error());
+  input_end_ += *n;
+}
+
+void Console::send_progress() {
+  (void)telemetry(progress_text_ ? progress_text_() : std::string_view("progress"));
+}
+
+void Console::take_real_time_bytes() {
+  std::size_t i = input_begin_;
+  while (i < input_end_) {
+    const auto c = static_cast<unsigned char>(input_[i]);
+    if (c == kProgressByte) {
+      std::memmove(input_.data() + i, input_.data() + i + 1, input_end_ - i - 1);
+      --input_end_;
+      send_progress();
+    } else if (c == kAbortByte) {
+      // What was typed ahead of the abort is not run.
+      ++counters_.aborts;
+      counters_.aborted_bytes += i - input_begin_;
+      abort_requested_ = true;
+      input_begin_ = i + 1;
+      i = input_begin_;
+    } else {
+      ++i;
     }
+  }
+}
+
+bool Console::poll_while_busy() {
+  const std::uint64_t now = clock_.now_ns();
+  if (busy_read_ns_ != 0 && now - busy_read_ns_ < kBusyPollNs) return !abort_requested_;
+  busy_read_ns_ = std::max<std::uint64_t>(now, 1);
+  read_link(0);
+  take_real_time_bytes();
+  return !abort_requested_;
+}
+
+void Console::run_input() {
+  while (input_begin_ < input_end_ && !quit_) {
+    const std::byte b = input_[input_begin_++];
+    const auto c = static_cast<unsigned char>(b);
+    if (c == kAbortByte) {  // nothing runs: the abort only discards the line typed so far
+      ++counters_.aborts;
+      reader_.discard();
+    } else if (c == kProgressByte) {
+      send_progress();
+    } else {
+      reader_.feed(std::span<const std::byte>(&b, 1), [&](const LineReader::Line& line) {
+        if (!quit_) handle(line);
+      });
+    }
+  }
+  if (input_begin_ == input_end_) input_begin_ = input_end_ = 0;
+}
+
+int Console::serve(std::uint64_t poll_ns, const std::function<bool()>& idle) {
+  while (!quit_ && !link_failed_) {
+    if (link_closed_ && input_begin_ == input_end_) return 0;
+    read_link(input_begin_ < input_end_ ? 0 : poll_ns);
+    run_input();
     if (!quit_ && idle && !idle()) break;
   }
   return link_failed_ ? 1 : 0;

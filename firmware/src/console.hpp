@@ -15,6 +15,11 @@
 
 namespace marvel::firmware {
 
+/// Real-time bytes (docs/console.md): acted on as soon as the console reads them, even while a
+/// command runs and ahead of the lines received before them; never part of a line.
+inline constexpr unsigned char kAbortByte = 0x03;     ///< Ctrl-C: stop the running command.
+inline constexpr unsigned char kProgressByte = 0x14;  ///< Ctrl-T: one `tlm progress` line now.
+
 /// Splits a console byte stream into command lines. A line ends at CR, LF or CR LF (what
 /// terminals send for Enter); backspace (0x08) and DEL (0x7f) remove the character before them,
 /// as typed on a terminal; a tab counts as a space. A line longer than kMaxLineLength, or one
@@ -29,6 +34,9 @@ class LineReader {
     std::string_view text;     ///< Without its terminator; valid until the next feed().
     std::string_view refusal;  ///< Why the line was refused; empty when it was accepted.
   };
+
+  /// Forgets the line typed so far (what an abort does to it); the line count stays.
+  void discard() noexcept;
 
   /// Consumes `bytes`, calling `on_line(const Line&)` for every line that ends in them.
   template <class OnLine>
@@ -106,14 +114,23 @@ struct ConsoleCounters {
   std::uint64_t telemetry_lines = 0;  ///< Telemetry lines sent.
   std::uint64_t bytes_sent = 0;
   std::uint64_t bytes_dropped = 0;  ///< Output the link did not take within the send timeout.
+  std::uint64_t aborts = 0;         ///< Ctrl-C received (whether or not a command ran).
+  std::uint64_t aborted_bytes = 0;  ///< Input received ahead of a Ctrl-C and discarded.
 };
 
 /// The console over one link: reads lines, runs the named command and sends its reply. Built-in
-/// commands: `help` (every command's usage and summary) and `quit` (ends serve()). One thread.
+/// commands: `help` (every command's usage and summary) and `quit` (ends serve()). One thread:
+/// a command that runs long (a visit) calls poll_while_busy() as it goes, so that the operator
+/// can stop it (Ctrl-C) or ask where it is (Ctrl-T) meanwhile, and lines that arrive wait in a
+/// fixed input buffer to run after it.
 class Console {
  public:
   /// How long send() waits for a congested link before dropping the rest of a text.
   static constexpr std::uint64_t kSendTimeoutNs = 2'000'000'000;
+  /// Input received and not yet run (lines typed ahead); beyond it the link holds the rest.
+  static constexpr std::size_t kInputCapacity = 4096;
+  /// How often poll_while_busy() reads the link (the first call of a command reads at once).
+  static constexpr std::uint64_t kBusyPollNs = 5'000'000;
 
   Console(hal::ConsoleLink& link, hal::Clock& clock, std::vector<ConsoleCommand> commands);
 
@@ -127,6 +144,22 @@ class Console {
   /// Sends one telemetry line, `tlm <text>`.
   bool telemetry(std::string_view text);
 
+  /// The text of the `tlm progress ...` line that answers Ctrl-T (without `tlm `), asked for at
+  /// once, also while a command runs: it must not allocate (the caller formats into its own
+  /// fixed buffer). Without one, Ctrl-T answers `tlm progress`.
+  void set_progress_text(std::function<std::string_view()> text) {
+    progress_text_ = std::move(text);
+  }
+
+  /// For a command that runs long, as it goes: at most every kBusyPollNs reads what the link
+  /// holds into the input buffer and acts on its real-time bytes (Ctrl-T answers at once;
+  /// Ctrl-C requests the abort and discards the input received before it). Returns false once
+  /// an abort was requested for the running command. Allocates nothing. A link that closes or
+  /// fails meanwhile does not abort the command.
+  bool poll_while_busy();
+  /// Ctrl-C arrived while the current command ran.
+  [[nodiscard]] bool abort_requested() const noexcept { return abort_requested_; }
+
   /// Serves the link until `quit`, or the link closes (exit 0), or it fails (exit 1): waits up
   /// to `poll_ns` for input each round, runs the lines received, then calls `idle` (periodic
   /// telemetry), which may return false to end the session (exit 0).
@@ -138,6 +171,14 @@ class Console {
 
  private:
   void run_command(std::string_view text, std::uint64_t line_number);
+  /// Reads what the link holds into the free input space, waiting up to `wait_ns` for it.
+  void read_link(std::uint64_t wait_ns);
+  /// Runs the input received (lines and real-time bytes) in order, until it is empty or quit.
+  void run_input();
+  void send_progress();
+  /// While busy: acts on the real-time bytes in the input and removes them from it.
+  void take_real_time_bytes();
+
   hal::ConsoleLink& link_;
   hal::Clock& clock_;
   std::vector<ConsoleCommand> commands_;
@@ -145,8 +186,16 @@ class Console {
   ConsoleReply reply_;
   ConsoleCounters counters_;
   std::string telemetry_;
+  std::function<std::string_view()> progress_text_;
+  std::array<std::byte, kInputCapacity> input_{};
+  std::size_t input_begin_ = 0;  ///< The next byte to run.
+  std::size_t input_end_ = 0;
+  bool busy_ = false;  ///< A command is running.
+  bool abort_requested_ = false;
+  std::uint64_t busy_read_ns_ = 0;  ///< When poll_while_busy() last read the link (0: not yet).
   bool quit_ = false;
   bool link_failed_ = false;
+  bool link_closed_ = false;
 };
 
 }  // namespace marvel::firmware

@@ -1,6 +1,8 @@
 // The console job (see console_job.hpp): the commands and the telemetry of a console session.
 #include "console_job.hpp"
 
+#include <algorithm>
+#include <array>
 #include <charconv>
 #include <cstdio>
 #include <memory>
@@ -58,6 +60,16 @@ struct Session {
   bool telemetry_on = false;
   std::uint64_t telemetry_period_ns = 5 * kNsPerS;
   std::uint64_t next_heartbeat_ns = 0;
+  /// The visit running now (for Ctrl-T): set before it starts, updated by its progress check.
+  struct Running {
+    bool active = false;
+    std::string label;
+    std::size_t index = 0;  ///< Of the run (from 1).
+    std::size_t count = 0;  ///< Visits the run asked for.
+    std::uint64_t started_ns = 0;
+    VisitProgress at{};
+  } running{};
+  std::array<char, 256> progress_text{};  ///< The Ctrl-T line, formatted without allocating.
 };
 
 std::string place_name(const Session& s, std::optional<std::uint32_t> id) {
@@ -70,7 +82,9 @@ std::string visit_telemetry(const VisitReport& r) {
   std::uint64_t total_ns = 0;
   for (const std::uint64_t ns : r.stage_ns) total_ns += ns;
   std::string t = "visit label=" + r.label + " decision=" + std::string(to_string(r.decision));
-  if (r.decision == Decision::failed) return t + " error=\"" + r.error + "\"";
+  if (r.decision == Decision::failed || r.decision == Decision::aborted) {
+    return t + " error=\"" + r.error + "\"";
+  }
   t += " place=" + (r.model_name.empty() ? std::string("-") : r.model_name);
   if (r.decision == Decision::recognised) {
     t += printf_string(" x_ft=%.3f y_ft=%.3f heading_deg=%.2f data_pct=%.1f model_pct=%.1f",
@@ -86,6 +100,12 @@ std::string visit_telemetry(const VisitReport& r) {
 bool play_one(Session& s, ConsoleReply& reply, std::map<std::string, std::size_t>& decided,
               VisitReport& report) {
   std::vector<std::string> lines;
+  const auto start = [&s](std::string label) {
+    s.running.active = true;
+    s.running.label = std::move(label);
+    s.running.started_ns = s.clock.now_ns();
+    s.running.at = VisitProgress{};
+  };
   if (s.source.tour) {
     TourPlayer& tour = *s.source.tour;
     if (tour.done()) {
@@ -93,6 +113,7 @@ bool play_one(Session& s, ConsoleReply& reply, std::map<std::string, std::size_t
           printf_string("run: all %zu visits of the tour have been played", tour.visits().size()));
       return false;
     }
+    start(tour.visits()[tour.next()].label);
     TourPlayer::Played p = tour.play_next(s.ctx.mission);
     report = std::move(p.report);
     lines = std::move(p.lines);  // none for an unreadable recording: the run's error names it
@@ -100,7 +121,8 @@ bool play_one(Session& s, ConsoleReply& reply, std::map<std::string, std::size_t
     DeviceSet& d = *s.source.devices;
     drivers::MonotonicClock wall;
     MissionDevices devices{d.camera(), d.turntable(), d.odometry(), d.clock(), wall};
-    report = s.ctx.mission.run_visit(devices, "live-" + std::to_string(++s.source.live_visits));
+    start("live-" + std::to_string(++s.source.live_visits));
+    report = s.ctx.mission.run_visit(devices, s.running.label);
     append_visit_lines(report, "", {}, lines);
   } else if (s.source.device_error) {
     reply.error("run: " + s.source.device_error->describe());
@@ -109,8 +131,11 @@ bool play_one(Session& s, ConsoleReply& reply, std::map<std::string, std::size_t
     reply.error("run: " + s.source.tour_error);
     return false;
   }
-  ++s.visits_run;
-  ++decided[std::string(to_string(report.decision))];
+  s.running.active = false;
+  if (report.decision != Decision::aborted) {  // an aborted visit was not made
+    ++s.visits_run;
+    ++decided[std::string(to_string(report.decision))];
+  }
   s.last_visit = lines.empty() ? report.label : lines.front();
   for (const std::string& l : lines) reply.line(l);
   if (s.telemetry_on && s.console) {
@@ -162,13 +187,14 @@ std::vector<ConsoleCommand> session_commands(Session& s) {
            const ConsoleCounters& k = s.console->counters();
            r.line(
                printf_string("console: %llu lines, %llu commands, %llu errors, %llu telemetry "
-                             "lines, %llu bytes sent, %llu dropped",
+                             "lines, %llu bytes sent, %llu dropped, %llu aborts",
                              static_cast<unsigned long long>(k.lines),
                              static_cast<unsigned long long>(k.commands),
                              static_cast<unsigned long long>(k.errors),
                              static_cast<unsigned long long>(k.telemetry_lines),
                              static_cast<unsigned long long>(k.bytes_sent),
-                             static_cast<unsigned long long>(k.bytes_dropped)));
+                             static_cast<unsigned long long>(k.bytes_dropped),
+                             static_cast<unsigned long long>(k.aborts)));
          }
          r.ok(s.telemetry_on ? printf_string("telemetry every %.0f s",
                                              static_cast<double>(s.telemetry_period_ns) / 1e9)
@@ -226,8 +252,17 @@ std::vector<ConsoleCommand> session_commands(Session& s) {
          std::size_t played = 0;
          for (std::size_t i = 0; i < n; ++i) {
            if (s.source.tour && s.source.tour->done() && played > 0) break;
+           s.running.index = i + 1;
+           s.running.count = n;
            VisitReport report;
            if (!play_one(s, r, decided, report)) return;
+           if (report.decision == Decision::aborted) {
+             r.error(printf_string(
+                 "run: aborted by the operator: visit %s stopped %s; nothing of it was kept "
+                 "(%zu of %zu visits ran)",
+                 report.label.c_str(), report.error.c_str(), played, n));
+             return;
+           }
            ++played;
            // A visit that failed (a device, a stage, an unreadable recording) or whose result
            // could not be saved ends the run: the next one would most likely fail the same way.
@@ -307,6 +342,28 @@ std::vector<ConsoleCommand> session_commands(Session& s) {
   return c;
 }
 
+/// The `tlm progress` line that answers Ctrl-T, in the session's fixed buffer: during a visit it
+/// is formatted without allocating (the visit's loop is running).
+std::string_view progress_text(Session& s) {
+  auto& b = s.progress_text;
+  int n = 0;
+  if (s.running.active) {
+    const VisitProgress& p = s.running.at;
+    n = std::snprintf(
+        b.data(), b.size(),
+        "progress state=visit label=%s run=%zu/%zu phase=%.*s view=%d/%d angle_deg=%.1f "
+        "elapsed_s=%.2f",
+        s.running.label.c_str(), s.running.index, s.running.count,
+        static_cast<int>(to_string(p.phase).size()), to_string(p.phase).data(), p.view + 1, p.views,
+        p.angle_deg, static_cast<double>(s.clock.now_ns() - s.running.started_ns) / 1e9);
+  } else {
+    const std::string current = place_name(s, s.ctx.mission.current_place());
+    n = std::snprintf(b.data(), b.size(), "progress state=idle visits=%zu places=%zu current=%s",
+                      s.visits_run, s.ctx.mission.database().size(), current.c_str());
+  }
+  return {b.data(), std::min(static_cast<std::size_t>(std::max(n, 0)), b.size() - 1)};
+}
+
 /// The periodic telemetry status line.
 std::string heartbeat(const Session& s) {
   const Mission& m = s.ctx.mission;
@@ -356,6 +413,13 @@ int run_console(const boards::BoardConfig& board, const ConsoleOptions& options,
     session.started_ns = clock.now_ns();
     Console console(**link, clock, session_commands(session));
     session.console = &console;
+    console.set_progress_text([&session] { return progress_text(session); });
+    // While a visit runs, the operator can stop it (Ctrl-C) or ask where it is (Ctrl-T).
+    const auto check = [&](const VisitProgress& at) {
+      session.running.at = at;
+      return console.poll_while_busy();
+    };
+    ctx.mission.set_progress_check(check);
     std::string banner = "marvel " + std::string(MARVEL_VERSION) + " console, board " +
                          board.board.name + "; help lists the commands\r\n";
     std::istringstream lines(setup.str());

@@ -21,6 +21,7 @@ std::string_view to_string(Decision decision) noexcept {
     case Decision::new_place: return "new";
     case Decision::ambiguous: return "ambiguous";
     case Decision::failed: return "failed";
+    case Decision::aborted: return "aborted";
   }
   return "failed";
 }
@@ -147,13 +148,19 @@ bool Mission::acquire_data_set(MissionDevices& d, VisitReport& r) {
     ++r.views;
     return true;
   };
-  const AcquisitionDevices devices{d.camera, d.turntable, d.odometry, d.device_clock,
-                                   &d.timing_clock};
+  const AcquisitionDevices devices{d.camera,       d.turntable,     d.odometry,
+                                   d.device_clock, &d.timing_clock, progress_};
   if (!acquisition_.run(devices, on_view)) {
     const AcquisitionFailure& f = *acquisition_.failure();
-    if (f.stage != AcquisitionStage::view_callback) r.error = "acquisition: " + f.describe();
+    if (f.error == hal::Error::cancelled) {
+      r.decision = Decision::aborted;
+      r.error = "at " + f.where();
+    } else if (f.stage != AcquisitionStage::view_callback) {
+      r.error = "acquisition: " + f.describe();
+    }
     return false;
   }
+  if (!go_on(VisitPhase::floor_grid, "before the floor grid", r)) return false;
   bool good = true;
   {
     hal::StageTimer timer(perf_, core::Stage::floor_grid, d.timing_clock);
@@ -234,8 +241,18 @@ void Mission::save(MissionDevices& d, VisitReport& r) {
   }
 }
 
+bool Mission::go_on(VisitPhase phase, std::string_view where, VisitReport& r) {
+  if (!progress_ || progress_(VisitProgress{phase, -1, config_.acquisition.views, 0.0})) {
+    return true;
+  }
+  r.decision = Decision::aborted;
+  r.error = where;
+  return false;
+}
+
 void Mission::visit(MissionDevices& d, VisitReport& r) {
   if (!acquire_data_set(d, r)) return;
+  if (!go_on(VisitPhase::recognition, "before recognition", r)) return;
   if (!decide(d, r)) {
     r.decision = Decision::failed;
     return;

@@ -44,6 +44,8 @@ enum class Decision : std::uint8_t {
   ambiguous,   ///< Several passed or nearly passed: nothing was changed; a second data set
                ///< from another position is needed (10.2).
   failed,      ///< A device or stage failed; `error` says which and why. Nothing was changed.
+  aborted,     ///< Stopped by the progress check (the operator); `error` says where. Nothing
+               ///< was changed.
 };
 [[nodiscard]] std::string_view to_string(Decision decision) noexcept;
 
@@ -51,7 +53,7 @@ enum class Decision : std::uint8_t {
 struct VisitReport {
   std::string label;
   Decision decision = Decision::failed;
-  std::string error;           ///< For failed: "<stage>: <what>".
+  std::string error;           ///< For failed: "<stage>: <what>"; for aborted: where it stopped.
   std::uint32_t model_id = 0;  ///< The recognised or created model.
   std::string model_name;
   /// Robot pose in the model frame (feet, radians), for recognised.
@@ -135,6 +137,12 @@ class Mission {
   /// One visit: acquisition, data set, recognition, update or new model, save.
   [[nodiscard]] VisitReport run_visit(MissionDevices& devices, const std::string& label);
 
+  /// The check asked while later visits run (see ProgressCheck): a false answer stops the visit
+  /// before its recognition, with Decision::aborted and nothing changed. Recognition, update and
+  /// save, once begun, run to their end (milliseconds), so the saved database always matches
+  /// the one in memory. An empty check (the default) lets every visit run.
+  void set_progress_check(ProgressCheck check) noexcept { progress_ = check; }
+
   [[nodiscard]] const core::model::ModelDatabase& database() const noexcept {
     return places_.database();
   }
@@ -153,6 +161,8 @@ class Mission {
   void visit(MissionDevices& d, VisitReport& r);
   bool acquire_data_set(MissionDevices& d, VisitReport& r);
   bool decide(MissionDevices& d, VisitReport& r);
+  /// Asks the progress check before `phase`; false (the visit marked aborted `where`) to stop.
+  bool go_on(VisitPhase phase, std::string_view where, VisitReport& r);
   void save(MissionDevices& d, VisitReport& r);
 
   MissionConfig config_;
@@ -162,6 +172,7 @@ class Mission {
   Acquisition acquisition_;
   ModelStore& store_;
   core::PerfCounters& perf_;
+  ProgressCheck progress_{};
 };
 
 }  // namespace marvel::firmware

@@ -170,9 +170,10 @@ bool append_visit_lines(const VisitReport& r, std::string_view truth_note,
   bool ok = true;
   std::string line = printf_string("visit %-14s %-10s", r.label.c_str(),
                                    std::string(to_string(r.decision)).c_str());
-  if (r.decision == Decision::failed) {
+  if (r.decision == Decision::failed || r.decision == Decision::aborted) {
     ok = false;
-    line += " error: " + r.error;
+    line += r.decision == Decision::failed ? " error: " : " ";
+    line += r.error;
   } else {
     line += printf_string(" %-9s", r.model_name.c_str());
     if (r.decision == Decision::recognised) {
@@ -216,7 +217,7 @@ bool append_visit_lines(const VisitReport& r, std::string_view truth_note,
     }
     lines.push_back(turn);
   }
-  if (!r.error.empty() && r.decision != Decision::failed) {
+  if (!r.error.empty() && r.decision != Decision::failed && r.decision != Decision::aborted) {
     lines.push_back("      warning: " + r.error);
     ok = false;
   }
@@ -225,7 +226,8 @@ bool append_visit_lines(const VisitReport& r, std::string_view truth_note,
 
 TourPlayer::Played TourPlayer::play_next(Mission& mission) {
   Played played;
-  const TourVisit& v = visits_[next_++];
+  const std::size_t index = next_++;
+  const TourVisit& v = visits_[index];
   const auto fail = [&](const std::string& what) {
     played.report.label = v.label;
     played.report.error = what;
@@ -255,6 +257,12 @@ TourPlayer::Played TourPlayer::play_next(Mission& mission) {
   MissionDevices devices{camera, turntable, &odometry, sim_clock, wall};
   played.report = mission.run_visit(devices, v.label);
   const VisitReport& r = played.report;
+  if (r.decision == Decision::aborted) {
+    // Not made: the next play replays it.
+    next_ = index;
+    append_visit_lines(r, {}, {}, played.lines);
+    return played;
+  }
   ++decisions_[std::string(to_string(r.decision))];
 
   // Truth, when the recording has it.

@@ -87,7 +87,8 @@ class TourPlayer {
     /// and report.error says why.
     bool recording_error = false;
   };
-  /// Plays the next visit on `mission`. Requires !done().
+  /// Plays the next visit on `mission`. Requires !done(). A visit the mission's progress check
+  /// aborted was not made: it stays the next one, and is not counted.
   [[nodiscard]] Played play_next(Mission& mission);
 
   [[nodiscard]] bool done() const noexcept { return next_ >= visits_.size(); }

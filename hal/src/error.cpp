@@ -20,6 +20,7 @@ std::string_view to_string(Error error) noexcept {
     case Error::no_space: return "no_space";
     case Error::fault: return "fault";
     case Error::closed: return "closed";
+    case Error::cancelled: return "cancelled";
   }
   return "unknown";
 }

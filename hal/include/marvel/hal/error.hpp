@@ -23,6 +23,7 @@ enum class Error : std::uint8_t {
   no_space,          ///< The destination is too small or the medium is full.
   fault,             ///< The device reports a fault (drive error, missed home switch, bus-off).
   closed,            ///< The link or device has been closed or disconnected.
+  cancelled,         ///< The caller stopped the operation (an operator's abort).
 };
 
 /// Stable name of an error, e.g. "timeout".
