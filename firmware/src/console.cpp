@@ -276,7 +276,13 @@ void Console::run_input() {
     } else if (c == kProgressByte) {
       send_progress();
     } else {
-      reader_.feed(std::span<const std::byte>(&b, 1), [&](const LineReader::Line& line) {
+      // A CR LF goes in whole, so that the command its CR ends does not see its LF as input.
+      std::array<std::byte, 2> bytes{b, std::byte{}};
+      std::size_t n = 1;
+      if (c == '\r' && input_begin_ < input_end_ && input_[input_begin_] == std::byte{'\n'}) {
+        bytes[n++] = input_[input_begin_++];
+      }
+      reader_.feed(std::span<const std::byte>(bytes.data(), n), [&](const LineReader::Line& line) {
         if (!quit_) handle(line);
       });
     }

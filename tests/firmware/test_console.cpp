@@ -1,6 +1,9 @@
 // Unit tests of the operator console: line assembly, command dispatch, replies and congestion.
 #include <catch2/catch.hpp>
 
+#include <array>
+#include <cstdio>
+#include <map>
 #include <span>
 #include <string>
 #include <string_view>
@@ -171,6 +174,123 @@ TEST_CASE("console serve() ends when the link closes, or when idle says so", "[c
   int idles = 0;
   CHECK(idle_rig.console.serve(1'000'000, [&] { return ++idles < 3; }) == 0);
   CHECK(idles == 3);
+}
+
+namespace {
+
+/// A console whose `spin` command runs 20 steps of step_ns (simulated), calling poll_while_busy()
+/// at each as a visit does, with the operator typing `typed[step]` on the other end before the
+/// step; `echo WORD` answers its word. Ctrl-T answers "progress step=N".
+struct BusyRig {
+  marvel::sim::MemoryConsolePair pair = marvel::sim::make_memory_console_pair(1 << 16);
+  marvel::sim::SimClock clock{1'000'000'000};
+  std::vector<std::string> seen;
+  std::map<int, std::string> typed;
+  int step = -1;
+  std::uint64_t step_ns = Console::kBusyPollNs;
+  std::array<char, 32> progress{};
+  Console console{*pair.a,
+                  clock,
+                  {{"spin", "spin", "a long command", 0, 0,
+                    [this](std::span<const std::string_view>, ConsoleReply& r) {
+                      for (step = 0; step < 20; ++step) {
+                        if (const auto it = typed.find(step); it != typed.end()) {
+                          REQUIRE(pair.b->write(bytes_of(it->second)).value() == it->second.size());
+                        }
+                        if (!console.poll_while_busy()) {
+                          r.error("spin: aborted at step " + std::to_string(step));
+                          return;
+                        }
+                        clock.advance_ns(step_ns);
+                      }
+                      step = -1;
+                      r.ok("spun");
+                    }},
+                   {"echo", "echo WORD", "answer the word", 1, 1,
+                    [this](std::span<const std::string_view> args, ConsoleReply& r) {
+                      seen.emplace_back(args[0]);
+                      r.ok(args[0]);
+                    }}}};
+
+  BusyRig() {
+    console.set_progress_text([this] {
+      const int n = std::snprintf(progress.data(), progress.size(), "progress step=%d", step);
+      return std::string_view(progress.data(), static_cast<std::size_t>(n));
+    });
+  }
+  /// Serves `input` for a few rounds and returns everything the console sent.
+  std::string serve(std::string_view input) {
+    REQUIRE(pair.b->write(bytes_of(input)).value() == input.size());
+    int rounds = 0;
+    CHECK(console.serve(1'000'000, [&] { return ++rounds < 5; }) == 0);
+    return drain(*pair.b);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("console Ctrl-C stops a running command; what was typed ahead of it does not run",
+          "[console]") {
+  BusyRig rig;
+  rig.typed[3] = "echo a\r\n";  // typed ahead of the abort: discarded
+  rig.typed[7] =
+      "echo b\r\n\x03"
+      "echo c\r\n";  // the abort at step 7, then a new line
+  CHECK(rig.serve("spin\r\n") == "err spin: aborted at step 7\r\nok c\r\n");
+  CHECK(rig.seen == std::vector<std::string>{"c"});
+  CHECK(rig.console.counters().aborts == 1);
+  CHECK(rig.console.counters().aborted_bytes == std::string("echo a\r\necho b\r\n").size());
+  CHECK_FALSE(rig.console.abort_requested());  // cleared when the command ended
+  // The next command runs to its end.
+  rig.typed.clear();
+  const std::string again = rig.serve("spin\r\n");
+  CHECK(again == "ok spun\r\n");
+}
+
+TEST_CASE("console Ctrl-T answers at once while a command runs; lines wait for it to end",
+          "[console]") {
+  BusyRig rig;
+  rig.typed[2] =
+      "echo 1\r\n\x14"
+      "echo 2\r\n";
+  rig.typed[5] = "ec\x14ho 3\r\n";  // in the middle of a line: the line is unharmed
+  const std::string out = rig.serve("spin\r\n");
+  CHECK(out == "tlm progress step=2\r\ntlm progress step=5\r\nok spun\r\nok 1\r\nok 2\r\nok 3\r\n");
+  CHECK(rig.seen == std::vector<std::string>{"1", "2", "3"});
+  CHECK(rig.console.counters().telemetry_lines == 2);
+  CHECK(rig.console.counters().aborts == 0);
+}
+
+TEST_CASE("console polls the link at most every kBusyPollNs while a command runs", "[console]") {
+  BusyRig rig;
+  rig.step_ns = Console::kBusyPollNs / 5;  // five steps per poll period
+  rig.typed[1] = "\x14";                   // read at step 5, a poll period after step 0's read
+  rig.typed[6] = "\x14";                   // read at step 10
+  const std::string out = rig.serve("spin\r\n");
+  CHECK(out == "tlm progress step=5\r\ntlm progress step=10\r\nok spun\r\n");
+}
+
+TEST_CASE("console without a running command: Ctrl-C discards the line typed so far", "[console]") {
+  BusyRig rig;
+  const std::string out = rig.serve(
+      "echo lost\x03"
+      "echo kept\r\n\x14\x03\r\n");
+  // No reply to an abort with nothing running; the empty line after it has no reply either.
+  CHECK(out == "ok kept\r\ntlm progress step=-1\r\n");
+  CHECK(rig.seen == std::vector<std::string>{"kept"});
+  CHECK(rig.console.counters().aborts == 2);
+  CHECK(rig.console.counters().lines == 2);
+}
+
+TEST_CASE("console lines typed beyond the input buffer wait in the link, none lost", "[console]") {
+  BusyRig rig;
+  std::string many;
+  for (int i = 0; i < 700; ++i) many += "echo z\r\n";  // 5600 bytes: more than the buffer holds
+  REQUIRE(many.size() > Console::kInputCapacity);
+  rig.typed[1] = many;
+  const std::string out = rig.serve("spin\r\n");
+  CHECK(out.starts_with("ok spun\r\n"));
+  CHECK(rig.seen.size() == 700);
 }
 
 TEST_CASE("console output the link does not take within the timeout is dropped and counted",

@@ -202,3 +202,35 @@ TEST_CASE("marvel --console stops a run at a visit that fails and says which and
   CHECK(contains(reply, " (2 of 3 visits ran)\r\n"));
   CHECK(contains(reply_to(run.output, 1), "  places 1, "));
 }
+
+TEST_CASE("marvel --console: Ctrl-T reports the running visit, Ctrl-C stops it and keeps nothing",
+          "[firmware][console]") {
+  Session s;
+  // All of it arrives at once: the real-time bytes are acted on during the first visit, ahead
+  // of the lines before them; the lines after the Ctrl-C run after the run's reply.
+  const auto out = s.type(
+      "run 3\r\n\x14\x03"
+      "status\r\nplaces\r\nrun 1\r\nquit\r\n",
+      true);
+  INFO(out.output);
+  REQUIRE(out.exit_code == 0);
+  const std::string run = reply_to(out.output, 0);
+  CHECK(contains(run,
+                 "tlm progress state=visit label=913/visit-01 run=1/3 phase=home view=0/8 "
+                 "angle_deg=0.0 elapsed_s="));
+  CHECK(contains(run, "  visit 913/visit-01   aborted    at home\r\n"));
+  CHECK(contains(run,
+                 "err run: aborted by the operator: visit 913/visit-01 stopped at home; nothing "
+                 "of it was kept (0 of 3 visits ran)\r\n"));
+  const std::string status = reply_to(out.output, 1);
+  CHECK(contains(status, "  visits: 0 run; tour "));
+  CHECK(contains(status, ": 0 of 37 played"));
+  CHECK(contains(status, "  places 0, map connections 0, current place none"));
+  CHECK(contains(status, " dropped, 1 aborts\r\n"));
+  CHECK(reply_to(out.output, 2) == "ok 0 places\r\n");
+  // The aborted visit was not made: it is the next one again.
+  const std::string again = reply_to(out.output, 3);
+  CHECK(contains(again, "  visit 913/visit-01   new        place-1"));
+  CHECK(contains(again, "ok 1 visit: new 1"));
+  CHECK(reply_to(out.output, 4) == "ok bye\r\n");
+}

@@ -3,6 +3,7 @@
 // fake video nodes, simulated CAN nodes on the loopback bus and scripted GPIO lines.
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <memory>
 #include <string>
 
@@ -249,4 +250,62 @@ TEST_CASE("guarded loop: a loop that never starts is reported, not passed", "[gu
   CHECK(guard.loops() == 0);
   CHECK_FALSE(guard.clean());
   CHECK(guard.summary() == "allocation guard: the acquisition loop did not run");
+}
+
+TEST_CASE("guarded loop: a progress check stops the acquisition mid-move, allocating nothing",
+          "[guarded]") {
+  CanRobot robot;
+  firmware::Acquisition acquisition(settings(), robot.cameras.camera->image_size());
+  // Counted per phase in fixed storage: the check runs inside the loop.
+  std::array<int, 6> asked{};
+  int view3_polls = 0;
+  const auto check = [&](const firmware::VisitProgress& at) {
+    ++asked[static_cast<std::size_t>(at.phase)];
+    if (at.views != kViews) return false;
+    // The operator's abort arrives 20 polls (20 ms) into the move to view 3 (90 -> 135 deg).
+    return !(at.phase == firmware::VisitPhase::move && at.view == 3 && ++view3_polls == 20);
+  };
+  const firmware::AcquisitionDevices devices{
+      *robot.cameras.camera, *robot.turntable, robot.odometry.get(), robot.clock, nullptr, check};
+  hil::LoopAllocationGuard guard;
+  guard.install();
+  const bool complete = acquisition.run(devices);
+  guard.uninstall();
+  INFO(guard.summary());
+  CHECK_FALSE(complete);
+  REQUIRE(acquisition.failure().has_value());
+  const firmware::AcquisitionFailure& f = *acquisition.failure();
+  CHECK(f.stage == firmware::AcquisitionStage::move);
+  CHECK(f.view == 3);
+  CHECK(f.error == hal::Error::cancelled);
+  CHECK(f.where() == "view 3 (135 deg): move");
+  CHECK(f.describe() == "view 3 (135 deg): move: cancelled");
+  CHECK(guard.allocations() == 0);
+  CHECK(guard.views() == 3);
+  CHECK(acquisition.views().size() == 3);
+  // Asked while homing, at every poll of the moves, before each capture and each processing.
+  CHECK(asked[static_cast<std::size_t>(firmware::VisitPhase::home)] > 1);
+  CHECK(asked[static_cast<std::size_t>(firmware::VisitPhase::capture)] == 3);
+  CHECK(asked[static_cast<std::size_t>(firmware::VisitPhase::processing)] == 3);
+  CHECK(asked[static_cast<std::size_t>(firmware::VisitPhase::move)] > 20);
+  CHECK(view3_polls == 20);
+  // The table was stopped short of the view (the drive reports where at the next reads) and
+  // stays there.
+  CHECK(robot.turntable->status().state == hal::TurntableState::idle);
+  const auto settle = [&](std::uint64_t ns) {
+    for (std::uint64_t t = 0; t < ns; t += 1'000'000) {
+      robot.clock.sleep_until_ns(robot.clock.now_ns() + 1'000'000);
+      REQUIRE(robot.turntable->service(robot.clock.now_ns()).has_value());
+    }
+    return robot.turntable->status().position_deg;
+  };
+  const double stopped_deg = settle(200'000'000);
+  CHECK(stopped_deg > 90.5);
+  CHECK(stopped_deg < 134.5);
+  CHECK(settle(kSecond) == Approx(stopped_deg).margin(0.01));
+  CHECK(robot.turntable->status().state == hal::TurntableState::idle);
+  // The camera was stopped as after any failure: a new run starts it again and completes.
+  const firmware::AcquisitionDevices plain{*robot.cameras.camera, *robot.turntable,
+                                           robot.odometry.get(), robot.clock};
+  CHECK(acquisition.run(plain));
 }
