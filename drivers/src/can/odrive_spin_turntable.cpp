@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdarg>
+#include <cstdio>
 #include <numbers>
 
 namespace marvel::drivers::can {
@@ -19,6 +21,30 @@ hal::Error move_error_of(hal::Error odometry_error) noexcept {
     case hal::Error::timeout:
     case hal::Error::io_error: return odometry_error;
     default: return hal::Error::fault;
+  }
+}
+
+/// Milliseconds of a duration, for fault details (integers: no floating-point formatting).
+unsigned long long to_ms(std::uint64_t ns) noexcept { return ns / 1'000'000ULL; }
+unsigned long long seconds_to_ms(double s) noexcept { return to_ms(hal::seconds_to_ns(s)); }
+
+/// The ODrive AxisState names (ODrive 0.5/0.6 enums), for fault details.
+const char* axis_state_name(std::uint8_t state) noexcept {
+  switch (state) {
+    case 0: return "undefined";
+    case 1: return "idle";
+    case 2: return "startup_sequence";
+    case 3: return "full_calibration_sequence";
+    case 4: return "motor_calibration";
+    case 6: return "encoder_index_search";
+    case 7: return "encoder_offset_calibration";
+    case 8: return "closed_loop_control";
+    case 9: return "lockin_spin";
+    case 10: return "encoder_dir_find";
+    case 11: return "homing";
+    case 12: return "encoder_hall_polarity_calibration";
+    case 13: return "encoder_hall_phase_calibration";
+    default: return "unknown";
   }
 }
 
@@ -43,6 +69,14 @@ std::string_view OdriveSpinTurntableConfig::invalid_field() const noexcept {
   if (!positive_finite(home_timeout_s) || home_timeout_s > 3600.0) return "home_timeout_s";
   if (!positive_finite(command_period_s) || command_period_s > 1.0) return "command_period_s";
   if (direction != 1 && direction != -1) return "direction";
+  if (!std::isfinite(heartbeat_timeout_s) || heartbeat_timeout_s < 0.0 ||
+      heartbeat_timeout_s > 60.0) {
+    return "heartbeat_timeout_s";
+  }
+  if (!std::isfinite(closed_loop_grace_s) || closed_loop_grace_s < 0.0 ||
+      closed_loop_grace_s > 60.0) {
+    return "closed_loop_grace_s";
+  }
   return {};
 }
 
@@ -58,6 +92,7 @@ OdriveSpinTurntable::OdriveSpinTurntable(CanRouter& router, hal::Odometry& odome
     : router_(router), odometry_(odometry), config_(config) {}
 
 OdriveSpinTurntable::~OdriveSpinTurntable() {
+  router_.detach(*this);
   if (sent_rate_deg_ != 0.0) {
     for (const std::uint8_t node : {config_.base.left_node, config_.base.right_node}) {
       [[maybe_unused]] auto sent = router_.bus().send(odrive::encode_set_input_vel(node, {}));
@@ -68,7 +103,69 @@ OdriveSpinTurntable::~OdriveSpinTurntable() {
 hal::Result<std::unique_ptr<OdriveSpinTurntable>> OdriveSpinTurntable::open(
     CanRouter& router, hal::Odometry& odometry, const OdriveSpinTurntableConfig& config) {
   if (!config.invalid_field().empty()) return std::unexpected(hal::Error::invalid_argument);
-  return std::unique_ptr<OdriveSpinTurntable>(new OdriveSpinTurntable(router, odometry, config));
+  std::unique_ptr<OdriveSpinTurntable> turntable(new OdriveSpinTurntable(router, odometry, config));
+  for (const std::uint8_t node : {config.base.left_node, config.base.right_node}) {
+    const CanFilter heartbeat{odrive::arbitration_id(node, odrive::kHeartbeat), 0x7FF, false};
+    if (auto attached = router.attach(heartbeat, *turntable); !attached) {
+      return std::unexpected(attached.error());
+    }
+  }
+  return turntable;
+}
+
+void OdriveSpinTurntable::on_frame(const CanFrame& frame, std::uint64_t now_ns) noexcept {
+  const std::uint8_t node = odrive::node_of(frame.id);
+  const int w = node == config_.base.left_node ? 0 : node == config_.base.right_node ? 1 : -1;
+  if (w < 0 || frame.remote || odrive::command_of(frame.id) != odrive::kHeartbeat) return;
+  const auto hb = odrive::decode_heartbeat(frame);
+  if (!hb) {
+    ++counters_.malformed_heartbeats;
+    return;
+  }
+  wheels_[w].heartbeat = *hb;
+  wheels_[w].last_ns = now_ns;
+  wheels_[w].seen = true;
+  ++counters_.heartbeats;
+}
+
+hal::Result<void> OdriveSpinTurntable::check_heartbeats(std::uint64_t now_ns) noexcept {
+  const bool grace_over =
+      now_ns >= closed_loop_since_ns_ &&
+      now_ns - closed_loop_since_ns_ > hal::seconds_to_ns(config_.closed_loop_grace_s);
+  const std::uint64_t timeout_ns = hal::seconds_to_ns(config_.heartbeat_timeout_s);
+  for (int w = 0; w < 2; ++w) {
+    const HeartbeatWatch& wheel = wheels_[w];
+    const char* side = w == 0 ? "left" : "right";
+    const unsigned node = w == 0 ? config_.base.left_node : config_.base.right_node;
+    if (wheel.seen && wheel.heartbeat.axis_error != 0) {
+      ++counters_.axis_faults;
+      fail(hal::Error::fault, "%s wheel (node %u): axis_error 0x%08lx", side, node,
+           static_cast<unsigned long>(wheel.heartbeat.axis_error));
+      return std::unexpected(hal::Error::fault);
+    }
+    // Silence: from the later of the newest heartbeat and the start of the operation.
+    const std::uint64_t since =
+        wheel.seen ? std::max(wheel.last_ns, watch_since_ns_) : watch_since_ns_;
+    if (timeout_ns > 0 && now_ns > since && now_ns - since > timeout_ns) {
+      ++counters_.heartbeat_timeouts;
+      fail(hal::Error::timeout,
+           "%s wheel (node %u): no heartbeat for %llu ms (heartbeat_timeout_s %llu ms)", side, node,
+           to_ms(now_ns - since), to_ms(timeout_ns));
+      return std::unexpected(hal::Error::timeout);
+    }
+    // Only a heartbeat received after the request can say whether the request took effect.
+    if (grace_over && wheel.seen && wheel.last_ns > closed_loop_since_ns_ &&
+        wheel.heartbeat.axis_state != odrive::kAxisStateClosedLoop) {
+      ++counters_.axis_faults;
+      fail(hal::Error::fault,
+           "%s wheel (node %u): axis_state %u (%s), not closed_loop_control (8) %llu ms after "
+           "the closed-loop request",
+           side, node, static_cast<unsigned>(wheel.heartbeat.axis_state),
+           axis_state_name(wheel.heartbeat.axis_state), to_ms(now_ns - closed_loop_since_ns_));
+      return std::unexpected(hal::Error::fault);
+    }
+  }
+  return {};
 }
 
 hal::Result<void> OdriveSpinTurntable::send(const CanFrame& frame) {
@@ -97,11 +194,17 @@ hal::Result<void> OdriveSpinTurntable::command_rate(double rate_deg, std::uint64
   return right;
 }
 
-void OdriveSpinTurntable::fail(hal::Error error) noexcept {
+void OdriveSpinTurntable::fail(hal::Error error, const char* format, ...) noexcept {
   [[maybe_unused]] auto stopped = command_rate(0.0, 0, true);
   state_ = hal::TurntableState::fault;
   phase_ = Phase::none;
   fault_ = error;
+  std::va_list args;
+  va_start(args, format);
+  const int written = std::vsnprintf(fault_detail_, sizeof fault_detail_, format, args);
+  va_end(args);
+  fault_detail_size_ =
+      written < 0 ? 0 : std::min(static_cast<std::size_t>(written), sizeof fault_detail_ - 1);
 }
 
 hal::Result<void> OdriveSpinTurntable::read_heading() {
@@ -169,7 +272,7 @@ hal::Result<void> OdriveSpinTurntable::stop() {
     phase_ = Phase::none;
   }
   if (!stopped) {
-    fail(stopped.error());
+    fail(stopped.error(), "stop: Set_Input_Vel (zero velocity) could not be sent");
     return stopped;
   }
   return {};
@@ -182,7 +285,7 @@ hal::Result<void> OdriveSpinTurntable::service(std::uint64_t now_ns) {
     const CanBusState bus = router_.bus().state();
     if (bus == CanBusState::bus_off || bus == CanBusState::closed) {
       const hal::Error error = bus == CanBusState::bus_off ? hal::Error::fault : hal::Error::closed;
-      fail(error);
+      fail(error, "CAN bus %s", bus == CanBusState::bus_off ? "bus-off" : "closed");
       return std::unexpected(error);
     }
     if (!deadline_armed_) {
@@ -191,12 +294,16 @@ hal::Result<void> OdriveSpinTurntable::service(std::uint64_t now_ns) {
       deadline_ns_ = now_ns + hal::seconds_to_ns(timeout_s);
       deadline_armed_ = true;
       next_command_ns_ = now_ns;  // the first rate goes out at this service
+      watch_since_ns_ = now_ns;
+      if (state_ == hal::TurntableState::homing) closed_loop_since_ns_ = now_ns;
     }
   }
   switch (state_) {
     case hal::TurntableState::idle: (void)read_heading(); return {};
-    case hal::TurntableState::homing:
-      if (read_heading()) {
+    case hal::TurntableState::homing: {
+      const bool heading = read_heading().has_value();  // pumps the router: heartbeats too
+      if (auto watched = check_heartbeats(now_ns); !watched) return watched;
+      if (heading) {
         home_heading_deg_ = heading_deg_;
         position_deg_ = 0.0;
         homed_ = true;
@@ -205,25 +312,32 @@ hal::Result<void> OdriveSpinTurntable::service(std::uint64_t now_ns) {
       }
       if (now_ns >= deadline_ns_) {
         ++counters_.timeouts;
-        fail(hal::Error::timeout);
+        fail(hal::Error::timeout, "home: no odometry heading within home_timeout_s (%llu ms)",
+             seconds_to_ms(config_.home_timeout_s));
         return std::unexpected(hal::Error::timeout);
       }
       return {};
+    }
     case hal::TurntableState::moving: return service_move(now_ns);
     default: return {};
   }
 }
 
 hal::Result<void> OdriveSpinTurntable::service_move(std::uint64_t now_ns) {
-  if (auto heading = read_heading(); !heading) {
+  const auto heading = read_heading();  // pumps the router: heartbeats too
+  if (auto watched = check_heartbeats(now_ns); !watched) return watched;
+  if (!heading) {
     ++counters_.odometry_faults;
     const hal::Error error = move_error_of(heading.error());
-    fail(error);
+    fail(error, "move: odometry read failed: %.*s",
+         static_cast<int>(hal::to_string(heading.error()).size()),
+         hal::to_string(heading.error()).data());
     return std::unexpected(error);
   }
   if (now_ns >= deadline_ns_) {
     ++counters_.timeouts;
-    fail(hal::Error::timeout);
+    fail(hal::Error::timeout, "move: not done within move_timeout_s (%llu ms)",
+         seconds_to_ms(config_.move_timeout_s));
     return std::unexpected(hal::Error::timeout);
   }
   const double remaining = goal_deg_ - travelled_deg();
@@ -245,7 +359,7 @@ hal::Result<void> OdriveSpinTurntable::service_move(std::uint64_t now_ns) {
     }
   }
   if (auto sent = command_rate(rate, now_ns); !sent) {
-    fail(hal::Error::io_error);
+    fail(hal::Error::io_error, "move: Set_Input_Vel could not be sent");
     return std::unexpected(hal::Error::io_error);
   }
   if (phase_ == Phase::settling && now_ns >= settle_end_ns_) {

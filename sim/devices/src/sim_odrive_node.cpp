@@ -31,14 +31,22 @@ void SimOdriveNode::service(std::uint64_t now_ns) {
   }
   have_time_ = true;
   last_ns_ = now_ns;
-  position_ += velocity_ * dt;
+  if (axis_state_ == odrive::kAxisStateClosedLoop) position_ += velocity_ * dt;
+  if (state_pending_ && now_ns >= pending_at_ns_) {
+    axis_state_ = pending_state_;
+    state_pending_ = false;
+  }
   const auto estimates = [&] {
     return odrive::encode_encoder_estimates(
         config_.node_id, {static_cast<float>(position_), static_cast<float>(velocity_)});
   };
   const auto heartbeat = [&] {
-    return odrive::encode_heartbeat(config_.node_id,
-                                    {axis_error_, odrive::kAxisStateClosedLoop, 0, 0});
+    return odrive::encode_heartbeat(config_.node_id, {axis_error_, axis_state_, 0, 0});
+  };
+  const auto send_heartbeat = [&] {
+    if (heartbeat_silent_ || silent_) return;
+    send(heartbeat());
+    ++heartbeats_sent_;
   };
   CanFrame frame;
   for (int i = 0; i < 32; ++i) {
@@ -47,7 +55,18 @@ void SimOdriveNode::service(std::uint64_t now_ns) {
     if (frame.extended || odrive::node_of(frame.id) != config_.node_id) continue;
     const std::uint32_t command = odrive::command_of(frame.id);
     if (frame.remote && command == odrive::kGetEncoderEstimates) send(estimates());
-    if (frame.remote && command == odrive::kHeartbeat) send(heartbeat());
+    if (frame.remote && command == odrive::kHeartbeat) send_heartbeat();
+    if (!frame.remote && command == odrive::kSetAxisState && frame.dlc >= 4 &&
+        state_delay_ns_ != UINT64_MAX) {
+      // requested_state u32; the ODrive AxisState values fit a byte.
+      pending_state_ = frame.data[0];
+      pending_at_ns_ = now_ns + state_delay_ns_;
+      state_pending_ = true;
+      if (state_delay_ns_ == 0) {
+        axis_state_ = pending_state_;
+        state_pending_ = false;
+      }
+    }
     if (!frame.remote && command == odrive::kSetInputVel && frame.dlc >= 4) {
       const std::uint32_t bits =
           std::uint32_t{frame.data[0]} | (std::uint32_t{frame.data[1]} << 8) |
@@ -62,7 +81,7 @@ void SimOdriveNode::service(std::uint64_t now_ns) {
   }
   if (config_.heartbeat_period_ns > 0 && now_ns >= next_heartbeat_ns_) {
     next_heartbeat_ns_ = now_ns + config_.heartbeat_period_ns;
-    send(heartbeat());
+    send_heartbeat();
   }
 }
 

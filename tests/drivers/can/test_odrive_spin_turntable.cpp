@@ -1,6 +1,7 @@
 // The drive base as a turntable (OdriveSpinTurntable) against two simulated ODrive axes and the
 // real OdriveOdometry on the loopback bus: HAL conformance, 18 views at 20 deg, kinematics and
-// signs, faults (silent wheel, timeouts), stop, argument errors, codecs, no allocation.
+// signs, faults (silent wheel, timeouts), the heartbeat watch (axis error, closed loop lost or
+// never reached, silent heartbeats), stop, argument errors, codecs, no allocation.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include "alloc_guard_catch.hpp"
@@ -147,6 +149,37 @@ void home(SpinRig& rig) {
   REQUIRE(rig.turntable->status().state == hal::TurntableState::idle);
 }
 
+/// Services the turntable every 1 ms of simulated time for at most `limit_ms` ms, until a
+/// service() fails; returns the last result.
+hal::Result<void> service_for(SpinRig& rig, int limit_ms) {
+  hal::Result<void> result;
+  for (int i = 0; i < limit_ms && result; ++i) {
+    rig.world->clock.advance_ns(1'000'000);
+    result = rig.turntable->service(rig.world->clock.now_ns());
+  }
+  return result;
+}
+
+/// The newest Set_Input_Vel of each axis in `sent` (NaN when the axis got none).
+std::pair<float, float> last_velocities(const std::vector<VelCommand>& sent) {
+  float left = std::numeric_limits<float>::quiet_NaN();
+  float right = left;
+  for (const VelCommand& c : sent) (c.node == kLeft ? left : right) = c.vel;
+  return {left, right};
+}
+
+/// After a fault: both axes were last told zero velocity and the robot stands still.
+void check_stopped(SpinWorld& w) {
+  const auto [left, right] = last_velocities(w.commands());
+  CHECK(left == 0.0F);
+  CHECK(right == 0.0F);
+  w.clock.advance_ns(1'000'000);  // the axes obey from their next tick
+  const double l = w.left.position_turns(), r = w.right.position_turns();
+  w.clock.advance_ns(100'000'000);
+  CHECK(w.left.position_turns() == l);
+  CHECK(w.right.position_turns() == r);
+}
+
 }  // namespace
 
 TEST_CASE("ODrive CAN Simple: Set_Axis_State and Set_Input_Vel on the wire") {
@@ -246,6 +279,13 @@ TEST_CASE("Spin turntable: home, then 18 moves of 20 deg, turning CCW, within th
   CHECK(counters.moves == 18);
   CHECK(counters.send_failures == 0);
   CHECK(counters.timeouts == 0);
+  // The heartbeat watch saw both axes' heartbeats (10 per simulated second each) throughout
+  // and never faulted.
+  CHECK(counters.heartbeats >= 2 * 18);
+  CHECK(counters.malformed_heartbeats == 0);
+  CHECK(counters.axis_faults == 0);
+  CHECK(counters.heartbeat_timeouts == 0);
+  CHECK(rig.spin().fault_detail().empty());
   CHECK(rig.spin().commanded_rate_deg_per_s() == 0.0);
   std::printf(
       "odrive-spin 18 moves of 20 deg: final error max %.4f deg reported, max %.4f / mean %.4f "
@@ -362,10 +402,32 @@ TEST_CASE("Spin turntable: timeouts fault with zero velocity") {
     SpinRig rig = make_rig();
     rig.world->left.set_silent(true);
     REQUIRE(rig.turntable->home().has_value());
+    const std::uint64_t start = rig.clock->now_ns();
     const auto result = hal::wait_until_idle(*rig.turntable, *rig.clock, 10 * kSecond);
     REQUIRE_FALSE(result.has_value());
     CHECK(result.error() == hal::Error::timeout);
     CHECK(rig.turntable->status().state == hal::TurntableState::fault);
+    // A wheel that says nothing has no heartbeat either: the heartbeat watch names it after
+    // heartbeat_timeout_s, long before home_timeout_s.
+    CHECK(rig.clock->now_ns() - start == 501'000'000);
+    CHECK(rig.spin().fault_detail() ==
+          "left wheel (node 3): no heartbeat for 501 ms (heartbeat_timeout_s 500 ms)");
+    CHECK(rig.spin().counters().heartbeat_timeouts == 1);
+    CHECK(rig.spin().counters().timeouts == 0);
+  }
+  SECTION("homing without odometry data, the heartbeat watch off: home_timeout_s") {
+    auto config = spin_config();
+    config.heartbeat_timeout_s = 0.0;
+    SpinRig rig = make_rig(config);
+    rig.world->left.set_silent(true);
+    REQUIRE(rig.turntable->home().has_value());
+    const std::uint64_t start = rig.clock->now_ns();
+    const auto result = hal::wait_until_idle(*rig.turntable, *rig.clock, 10 * kSecond);
+    REQUIRE_FALSE(result.has_value());
+    CHECK(result.error() == hal::Error::timeout);
+    CHECK(rig.clock->now_ns() - start == 5 * kSecond);
+    CHECK(rig.spin().counters().timeouts == 1);
+    CHECK(rig.spin().fault_detail() == "home: no odometry heading within home_timeout_s (5000 ms)");
   }
 }
 
@@ -415,6 +477,17 @@ TEST_CASE("Spin turntable: argument and state errors") {
   bad.direction = 0;
   CHECK(bad.invalid_field() == "direction");
   bad = spin_config();
+  bad.heartbeat_timeout_s = -0.1;
+  CHECK(bad.invalid_field() == "heartbeat_timeout_s");
+  bad.heartbeat_timeout_s = 61.0;
+  CHECK(bad.invalid_field() == "heartbeat_timeout_s");
+  bad.heartbeat_timeout_s = 0.0;  // off
+  CHECK(bad.invalid_field().empty());
+  bad.closed_loop_grace_s = std::numeric_limits<double>::quiet_NaN();
+  CHECK(bad.invalid_field() == "closed_loop_grace_s");
+  bad.closed_loop_grace_s = 61.0;
+  CHECK(bad.invalid_field() == "closed_loop_grace_s");
+  bad = spin_config();
   bad.base.wheel_base_m = 0.0;
   CHECK(bad.invalid_field() == "wheel_base_m");
   CHECK(can::OdriveSpinTurntable::open(rig.world->router, *rig.odometry, bad).error() ==
@@ -439,6 +512,197 @@ TEST_CASE("Spin turntable: homing and moving allocate nothing") {
       while (w.observer.receive(f).value()) {
       }
     }
+    // The heartbeat watch's faults, with their details, allocate nothing either.
+    if (rig.turntable->move_to(0.0) && rig.turntable->service(w.clock.now_ns())) {
+      w.left.set_axis_error(0x800);
+      if (!service_for(rig, 200)) ++good;
+    }
+    w.left.set_axis_error(0);
+    w.clock.advance_ns(100'000'000);  // a heartbeat without the error
+    if (rig.turntable->home() && hal::wait_until_idle(*rig.turntable, w.clock, 5 * kSecond)) {
+      ++good;
+    }
+    w.right.set_heartbeat_silent(true);
+    if (rig.turntable->move_to(90.0) && !service_for(rig, 2000)) ++good;
+    CanFrame f;
+    while (w.observer.receive(f).value()) {
+    }
   });
-  CHECK(good == 6);
+  CHECK(good == 9);
+  CHECK(rig.spin().counters().axis_faults == 1);
+  CHECK(rig.spin().counters().heartbeat_timeouts == 1);
+  CHECK(rig.spin().fault_detail().starts_with("right wheel (node 4): no heartbeat for "));
+}
+
+TEST_CASE("Spin turntable: an axis error mid-move faults within one heartbeat period") {
+  SpinRig rig = make_rig();
+  SpinWorld& w = *rig.world;
+  home(rig);
+  REQUIRE(rig.turntable->move_to(90.0).has_value());
+  REQUIRE(service_for(rig, 200).has_value());
+  (void)w.commands();
+  // The axis reports the error and keeps driving (the simulated axis does not disarm), so only
+  // the heartbeat can tell; without the watch the move would go on to 90 deg.
+  w.left.set_axis_error(0x40);  // ODrive 0.5 AXIS_ERROR_MOTOR_FAILED
+  const std::uint64_t injected = w.clock.now_ns();
+  const auto result = service_for(rig, 2000);
+  REQUIRE_FALSE(result.has_value());
+  CHECK(result.error() == hal::Error::fault);
+  CHECK(w.clock.now_ns() - injected <= 100'000'000 + 1'000'000);  // one heartbeat period
+  CHECK(rig.turntable->status().state == hal::TurntableState::fault);
+  CHECK(rig.turntable->status().last_fault == hal::Error::fault);
+  CHECK(rig.turntable->status().position_deg < 30.0);
+  CHECK(rig.spin().fault_detail() == "left wheel (node 3): axis_error 0x00000040");
+  CHECK(rig.spin().counters().axis_faults == 1);
+  CHECK(rig.spin().counters().odometry_faults == 0);
+  CHECK(rig.spin().commanded_rate_deg_per_s() == 0.0);
+  check_stopped(w);
+  // Homing again while the axis is still in error faults at its first service, the same way.
+  CHECK(rig.turntable->move_to(10.0).error() == hal::Error::not_ready);
+  REQUIRE(rig.turntable->home().has_value());
+  const auto again = hal::wait_until_idle(*rig.turntable, w.clock, 5 * kSecond);
+  REQUIRE_FALSE(again.has_value());
+  CHECK(again.error() == hal::Error::fault);
+  CHECK(rig.spin().fault_detail() == "left wheel (node 3): axis_error 0x00000040");
+  // Cleared on the axis: homes and moves again.
+  w.left.set_axis_error(0);
+  w.clock.advance_ns(100'000'000);  // its next heartbeat says so
+  home(rig);
+  REQUIRE(rig.turntable->move_to(20.0).has_value());
+  REQUIRE(hal::wait_until_idle(*rig.turntable, w.clock, 10 * kSecond).has_value());
+}
+
+TEST_CASE("Spin turntable: the right axis error is named with its node, in hex") {
+  SpinRig rig = make_rig();
+  home(rig);
+  REQUIRE(rig.turntable->move_to(90.0).has_value());
+  REQUIRE(service_for(rig, 100).has_value());
+  rig.world->right.set_axis_error(0x80000001U);
+  REQUIRE_FALSE(service_for(rig, 2000).has_value());
+  CHECK(rig.spin().fault_detail() == "right wheel (node 4): axis_error 0x80000001");
+}
+
+TEST_CASE("Spin turntable: an axis that leaves closed loop mid-move faults, the other stops") {
+  SpinRig rig = make_rig();
+  SpinWorld& w = *rig.world;
+  home(rig);
+  REQUIRE(rig.turntable->move_to(180.0).has_value());
+  REQUIRE(service_for(rig, 800).has_value());  // past closed_loop_grace_s since home()
+  (void)w.commands();
+  // The right axis disarms (it stops; the left would go on turning the robot on its own).
+  w.right.set_axis_state(odrive::kAxisStateIdle);
+  const std::uint64_t dropped = w.clock.now_ns();
+  const auto result = service_for(rig, 3000);
+  REQUIRE_FALSE(result.has_value());
+  CHECK(result.error() == hal::Error::fault);
+  CHECK(w.clock.now_ns() - dropped <= 100'000'000 + 1'000'000);
+  CHECK(rig.turntable->status().state == hal::TurntableState::fault);
+  CHECK(rig.turntable->status().last_fault == hal::Error::fault);
+  INFO(std::string(rig.spin().fault_detail()));
+  CHECK(rig.spin().fault_detail().starts_with(
+      "right wheel (node 4): axis_state 1 (idle), not closed_loop_control (8) "));
+  CHECK(rig.spin().counters().axis_faults == 1);
+  check_stopped(w);
+}
+
+TEST_CASE("Spin turntable: the closed-loop request has closed_loop_grace_s to take effect") {
+  SECTION("an axis that arms within the grace: no fault") {
+    SpinRig rig = make_rig();
+    SpinWorld& w = *rig.world;
+    w.left.set_axis_state(odrive::kAxisStateIdle);
+    w.left.set_state_request_delay_ns(300'000'000);
+    home(rig);
+    REQUIRE(rig.turntable->move_to(40.0).has_value());
+    REQUIRE(hal::wait_until_idle(*rig.turntable, w.clock, 10 * kSecond).has_value());
+    CHECK(w.left.axis_state() == odrive::kAxisStateClosedLoop);
+    CHECK(rig.spin().counters().axis_faults == 0);
+    CHECK(angle_error(rig.turntable->status().position_deg, 40.0) <= 0.5);
+  }
+  SECTION("an axis that never arms: a fault once the grace has passed, not before") {
+    SpinRig rig = make_rig();
+    SpinWorld& w = *rig.world;
+    w.left.set_axis_state(odrive::kAxisStateIdle);
+    w.left.set_state_request_delay_ns(UINT64_MAX);     // ignores Set_Axis_State
+    const std::uint64_t requested = w.clock.now_ns();  // home()'s first service is now
+    home(rig);
+    REQUIRE(rig.turntable->move_to(180.0).has_value());
+    const auto result = service_for(rig, 3000);
+    REQUIRE_FALSE(result.has_value());
+    CHECK(result.error() == hal::Error::fault);
+    const std::uint64_t after = w.clock.now_ns() - requested;
+    CHECK(after > 500'000'000);
+    CHECK(after <= 501'000'000);
+    CHECK(rig.spin().fault_detail() ==
+          "left wheel (node 3): axis_state 1 (idle), not closed_loop_control (8) 501 ms after "
+          "the closed-loop request");
+    check_stopped(w);
+  }
+  SECTION("a longer grace waits longer") {
+    auto config = spin_config();
+    config.closed_loop_grace_s = 1.5;
+    SpinRig rig = make_rig(config);
+    SpinWorld& w = *rig.world;
+    w.left.set_axis_state(odrive::kAxisStateIdle);
+    w.left.set_state_request_delay_ns(UINT64_MAX);
+    const std::uint64_t requested = w.clock.now_ns();
+    home(rig);
+    REQUIRE(rig.turntable->move_to(180.0).has_value());
+    REQUIRE_FALSE(service_for(rig, 3000).has_value());
+    CHECK(w.clock.now_ns() - requested == 1'501'000'000);
+  }
+}
+
+TEST_CASE("Spin turntable: heartbeats that stop fault after heartbeat_timeout_s, not before") {
+  SECTION("the default 0.5 s") {
+    SpinRig rig = make_rig();
+    SpinWorld& w = *rig.world;
+    home(rig);
+    REQUIRE(rig.turntable->move_to(180.0).has_value());
+    REQUIRE(service_for(rig, 250).has_value());
+    (void)w.commands();
+    // Only the heartbeats stop: the estimates go on, so the odometry is not stale.
+    w.right.set_heartbeat_silent(true);
+    const std::uint64_t last = rig.odometry->right().last_heartbeat_ns;
+    REQUIRE(last > 0);
+    const auto result = service_for(rig, 3000);
+    REQUIRE_FALSE(result.has_value());
+    CHECK(result.error() == hal::Error::timeout);
+    const std::uint64_t silence = w.clock.now_ns() - last;
+    CHECK(silence > 500'000'000);
+    CHECK(silence <= 501'000'000);
+    CHECK(rig.odometry->right().last_heartbeat_ns == last);
+    CHECK(rig.turntable->status().state == hal::TurntableState::fault);
+    CHECK(rig.turntable->status().last_fault == hal::Error::timeout);
+    std::string expected = "right wheel (node 4): no heartbeat for ";
+    expected += std::to_string(silence / 1'000'000);
+    expected += " ms (heartbeat_timeout_s 500 ms)";
+    CHECK(rig.spin().fault_detail() == expected);
+    CHECK(rig.spin().counters().heartbeat_timeouts == 1);
+    CHECK(rig.spin().counters().odometry_faults == 0);
+    CHECK(rig.spin().counters().timeouts == 0);
+    check_stopped(w);
+  }
+  SECTION("a longer timeout waits longer") {
+    auto config = spin_config();
+    config.heartbeat_timeout_s = 2.0;
+    SpinRig rig = make_rig(config);
+    home(rig);
+    REQUIRE(rig.turntable->move_to(180.0).has_value());
+    REQUIRE(service_for(rig, 250).has_value());
+    rig.world->left.set_heartbeat_silent(true);
+    const std::uint64_t last = rig.odometry->left().last_heartbeat_ns;
+    REQUIRE_FALSE(service_for(rig, 5000).has_value());
+    CHECK(rig.world->clock.now_ns() - last == 2'001'000'000);
+    CHECK(rig.spin().fault_detail().starts_with("left wheel (node 3): no heartbeat for 2001 ms"));
+  }
+  SECTION("0 turns the silence check off: the move completes") {
+    auto config = spin_config();
+    config.heartbeat_timeout_s = 0.0;
+    SpinRig rig = make_rig(config);
+    home(rig);
+    REQUIRE(rig.turntable->move_to(90.0).has_value());
+    rig.world->right.set_heartbeat_silent(true);
+    REQUIRE(hal::wait_until_idle(*rig.turntable, *rig.clock, 10 * kSecond).has_value());
+    CHECK(rig.spin().counters().heartbeat_timeouts == 0);
+  }
 }

@@ -1,6 +1,7 @@
 // hal::Turntable of a robot turning in place: two ODrive wheel axes spun in opposite directions.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string_view>
@@ -38,6 +39,16 @@ struct OdriveSpinTurntableConfig {
   /// +1: moves turn counter-clockwise seen from above (the turntable convention, heading
   /// increasing); -1: clockwise. Board key direction = "ccw" / "cw".
   int direction = 1;
+  /// Heartbeat watch (while homing or moving): a wheel without a heartbeat for longer than
+  /// this, s, [0, 60], faults (timeout); 0 turns the silence check off (axes whose cyclic
+  /// heartbeat is disabled). ODrive sends one every 100 ms by default (heartbeat_rate_ms /
+  /// heartbeat_msg_rate_ms), so 0.5 s is five missed heartbeats. Not a board key yet.
+  double heartbeat_timeout_s = 0.5;
+  /// Time the closed-loop request (Set_Axis_State 8, sent by home()) has to take effect, s,
+  /// [0, 60], counted from the first service() after home(); after it, a heartbeat received
+  /// after the request whose axis_state is not closed-loop control faults (fault). Enough for
+  /// an idle axis to arm; not for a calibration sequence at start-up. Not a board key yet.
+  double closed_loop_grace_s = 0.5;
 
   /// The board key of the first out-of-range field (base's keys included), or empty if valid.
   [[nodiscard]] std::string_view invalid_field() const noexcept;
@@ -63,11 +74,16 @@ struct OdriveSpinTurntableCounters {
   std::uint64_t timeouts = 0;         ///< Homes and moves that ran out of time.
   std::uint64_t odometry_faults = 0;  ///< Operations ended by an odometry error.
   std::uint64_t moves = 0;            ///< Moves completed within the tolerance.
+  std::uint64_t heartbeats = 0;       ///< Heartbeats of either wheel received and decoded.
+  std::uint64_t malformed_heartbeats = 0;
+  std::uint64_t axis_faults = 0;         ///< Operations ended by an axis_error or axis_state.
+  std::uint64_t heartbeat_timeouts = 0;  ///< Operations ended by a silent wheel.
 };
 
-/// The drive base as the turntable (robot-turning mode, thesis 2.3.5). Sends only (it attaches
-/// no route); the heading comes from `odometry` (the board's OdriveOdometry on the same router),
-/// whose read() pumps the router. Non-blocking; service() does a bounded step.
+/// The drive base as the turntable (robot-turning mode, thesis 2.3.5). Sends the commands and
+/// listens only to the two axes' heartbeats (one route per node on `router`); the heading comes
+/// from `odometry` (the board's OdriveOdometry on the same router), whose read() pumps the
+/// router. Non-blocking; service() does a bounded step.
 ///
 /// Angles: position_deg = odometry heading - heading at home, degrees CCW, [0, 360).
 /// home(): both axes to closed-loop control (Set_Axis_State 8) at zero velocity; the first good
@@ -86,6 +102,17 @@ struct OdriveSpinTurntableCounters {
 ///   odometry error during a move (its timeout for a stale wheel, io_error; anything else,
 ///   e.g. not_ready, as fault); a bus that is off (fault) or closed (closed); a failed send
 ///   (io_error). When idle, service() refreshes position_deg and ignores odometry errors.
+/// Heartbeat watch: while homing or moving (settling included), after the odometry read, each
+///   service() checks both wheels' newest heartbeats and faults at once (zero velocity, state
+///   fault) when one reports a non-zero axis_error (fault), an axis_state other than closed-loop
+///   control once closed_loop_grace_s has passed since the first service() after home() (fault;
+///   only heartbeats received after that point count), or when a wheel has had no heartbeat for
+///   longer than heartbeat_timeout_s, counted from the later of its newest heartbeat and the
+///   start of the operation (timeout). fault_detail() names the wheel (left/right, node id) and
+///   the axis_error in hex, the axis_state, or the silence in ms. Checked before the odometry's
+///   result, so an axis that trips is reported as such rather than as a stale wheel later.
+///   home() does not clear an ODrive's errors (Clear_Errors): an axis still in error faults the
+///   homing at its first service().
 /// stop(): zero velocity to both axes at once (E-stop as the other turntables: the axes stay
 ///   in closed loop, holding). Leaves idle when homed (the heading stays known), unhomed when
 ///   homing was interrupted or never done, fault stays fault; a failed send leaves fault.
@@ -96,9 +123,10 @@ struct OdriveSpinTurntableCounters {
 /// undisturbed; OdometrySample::increment is relative to the previous read() by anyone, so
 /// code sharing the odometry with this turntable must take differences of poses, not
 /// increments. The odometry must outlive this object (the destructor does not touch it).
-class OdriveSpinTurntable final : public hal::Turntable {
+class OdriveSpinTurntable final : public hal::Turntable, private CanFrameSink {
  public:
-  /// Validates the config. Sends nothing until home(). Errors: invalid_argument.
+  /// Validates the config and attaches the heartbeat routes. Sends nothing until home().
+  /// Errors: invalid_argument, the router's attach errors (no_space, the bus's filter errors).
   static hal::Result<std::unique_ptr<OdriveSpinTurntable>> open(
       CanRouter& router, hal::Odometry& odometry, const OdriveSpinTurntableConfig& config);
   /// Sends zero velocity to both axes when it last commanded a non-zero one (best effort).
@@ -116,6 +144,13 @@ class OdriveSpinTurntable final : public hal::Turntable {
   /// The spin rate last commanded, deg/s, CCW positive (0 when stopped).
   [[nodiscard]] double commanded_rate_deg_per_s() const noexcept { return sent_rate_deg_; }
   [[nodiscard]] const OdriveSpinTurntableConfig& config() const noexcept { return config_; }
+  /// Why the last fault (status().last_fault) happened, in words for an error line or a test,
+  /// e.g. "left wheel (node 3): axis_error 0x00000040" or "right wheel (node 4): no
+  /// heartbeat for 501 ms (heartbeat_timeout_s 500 ms)"; empty before any fault. Kept, like
+  /// last_fault, until the next fault. Valid until the next call of a non-const member.
+  [[nodiscard]] std::string_view fault_detail() const noexcept {
+    return {fault_detail_, fault_detail_size_};
+  }
 
  private:
   OdriveSpinTurntable(CanRouter& router, hal::Odometry& odometry,
@@ -124,14 +159,27 @@ class OdriveSpinTurntable final : public hal::Turntable {
   /// Set_Input_Vel for `rate_deg` (CCW positive) to both axes: when the command period has
   /// passed, when stopping from a non-zero rate, or `at_once`.
   hal::Result<void> command_rate(double rate_deg, std::uint64_t now_ns, bool at_once = false);
-  /// Zero velocity (best effort), then the fault state.
-  void fail(hal::Error error) noexcept;
+  /// Zero velocity (best effort), then the fault state; `format` (printf) is the fault_detail.
+  void fail(hal::Error error, const char* format, ...) noexcept
+      __attribute__((format(printf, 3, 4)));
+  void on_frame(const CanFrame& frame, std::uint64_t now_ns) noexcept override;
+  /// The heartbeat watch of service() (see the class comment). Errors: fault, timeout (after
+  /// fail()).
+  hal::Result<void> check_heartbeats(std::uint64_t now_ns) noexcept;
   /// Reads the odometry and updates the unwrapped heading. Errors: the odometry's.
   hal::Result<void> read_heading();
   [[nodiscard]] double travelled_deg() const noexcept;
   hal::Result<void> service_move(std::uint64_t now_ns);
 
   enum class Phase : std::uint8_t { none, turning, settling };
+
+  /// One wheel's newest heartbeat, as routed to on_frame().
+  struct HeartbeatWatch {
+    odrive::Heartbeat heartbeat{};
+    std::uint64_t last_ns = 0;  ///< Router time of the newest heartbeat.
+    bool seen = false;
+  };
+  static constexpr std::size_t kFaultDetailCapacity = 128;
 
   CanRouter& router_;
   hal::Odometry& odometry_;
@@ -151,6 +199,11 @@ class OdriveSpinTurntable final : public hal::Turntable {
   bool overshot_ = false;           ///< This move passed the target by > tolerance.
   bool deadline_armed_ = false;
   std::uint64_t deadline_ns_ = 0;
+  std::uint64_t watch_since_ns_ = 0;        ///< First service() of the running operation.
+  std::uint64_t closed_loop_since_ns_ = 0;  ///< First service() after home().
+  HeartbeatWatch wheels_[2]{};              ///< Left, right.
+  char fault_detail_[kFaultDetailCapacity]{};
+  std::size_t fault_detail_size_ = 0;
   std::uint64_t settle_end_ns_ = 0;
   std::uint64_t next_command_ns_ = 0;
   double sent_rate_deg_ = 0.0;
