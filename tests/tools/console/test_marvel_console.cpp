@@ -85,22 +85,24 @@ class NullModem {
   std::thread relay_;  // last: starts after the ptys exist
 };
 
-/// `marvel` started in the background, its output into a file.
-struct Firmware {
+/// A program (`marvel` unless named) started in the background, its output into a file.
+struct Background {
   pid_t pid = -1;
   fs::path log;
-  Firmware(const std::vector<std::string>& args, fs::path log_file) : log(std::move(log_file)) {
+  Background(const std::vector<std::string>& args, fs::path log_file,
+             const std::string& program = MARVEL_EXE)
+      : log(std::move(log_file)) {
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
     posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_adddup2(&actions, 1, 2);
     std::vector<char*> argv;
-    std::vector<std::string> all{MARVEL_EXE};
+    std::vector<std::string> all{program};
     all.insert(all.end(), args.begin(), args.end());
     for (std::string& a : all) argv.push_back(a.data());
     argv.push_back(nullptr);
-    REQUIRE(::posix_spawn(&pid, MARVEL_EXE, &actions, nullptr, argv.data(), environ) == 0);
+    REQUIRE(::posix_spawn(&pid, program.c_str(), &actions, nullptr, argv.data(), environ) == 0);
     posix_spawn_file_actions_destroy(&actions);
   }
   /// The exit status within `seconds`, else -1 (then killed).
@@ -115,7 +117,15 @@ struct Firmware {
     }
     return -1;
   }
-  ~Firmware() {
+  /// Waits up to `seconds` for `text` in the output.
+  bool shows(std::string_view text, int seconds) const {
+    for (int i = 0; i < seconds * 100; ++i) {
+      if (contains(output(), text)) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
+  }
+  ~Background() {
     if (pid > 0) {
       ::kill(pid, SIGKILL);
       ::waitpid(pid, nullptr, 0);
@@ -128,6 +138,27 @@ struct Firmware {
   }
 };
 
+/// boards/host-sim with its console on the serial `tty` and its models in `root`/board/models.
+fs::path serial_board(const fs::path& root, const std::string& tty) {
+  std::stringstream text;
+  text << std::ifstream(fs::path(MARVEL_SOURCE_DIR) / "boards" / "host-sim" / "board.toml").rdbuf();
+  std::string board = text.str();
+  const std::string from = "[devices.console]\nkind = \"stdio\"";
+  const std::size_t at = board.find(from);
+  REQUIRE(at != std::string::npos);
+  std::string to = "[devices.console]\nkind = \"serial\"\ndevice = \"";
+  to += tty;
+  to += "\"\nbaud = 115200";
+  board.replace(at, from.size(), to);
+  const std::string storage = "directory = \"../../var/host-sim\"";
+  const std::size_t st = board.find(storage);
+  REQUIRE(st != std::string::npos);
+  board.replace(st, storage.size(), "directory = \"models\"");
+  fs::create_directories(root / "board");
+  std::ofstream(root / "board" / "board.toml") << board;
+  return root / "board";
+}
+
 }  // namespace
 
 TEST_CASE("marvel-console drives marvel --console over a serial line", "[tools][console]") {
@@ -138,29 +169,11 @@ TEST_CASE("marvel-console drives marvel --console over a serial line", "[tools][
   }
   const fs::path root = fs::temp_directory_path() / "marvel-console-tool-test";
   fs::remove_all(root);
-  fs::create_directories(root / "board");
+  fs::create_directories(root);
   NullModem cable;
-  {
-    std::stringstream text;
-    text << std::ifstream(fs::path(MARVEL_SOURCE_DIR) / "boards" / "host-sim" / "board.toml")
-                .rdbuf();
-    std::string board = text.str();
-    const std::string from = "[devices.console]\nkind = \"stdio\"";
-    const std::size_t at = board.find(from);
-    REQUIRE(at != std::string::npos);
-    std::string to = "[devices.console]\nkind = \"serial\"\ndevice = \"";
-    to += cable.robot_end();
-    to += "\"\nbaud = 115200";
-    board.replace(at, from.size(), to);
-    const std::string storage = "directory = \"../../var/host-sim\"";
-    const std::size_t st = board.find(storage);
-    REQUIRE(st != std::string::npos);
-    board.replace(st, storage.size(), "directory = \"models\"");
-    std::ofstream(root / "board" / "board.toml") << board;
-  }
-  Firmware robot(
-      {"--board", (root / "board").string(), "--tour", tour.string(), "--console", "--fresh"},
-      root / "marvel.log");
+  const fs::path board_dir = serial_board(root, cable.robot_end());
+  Background robot({"--board", board_dir.string(), "--tour", tour.string(), "--console", "--fresh"},
+                   root / "marvel.log");
   // The robot's banner goes out as soon as it starts; the client sends after that, so give the
   // firmware a moment to open its end of the line.
   for (int i = 0; i < 500 && !contains(robot.output(), "console"); ++i) {
@@ -191,6 +204,46 @@ TEST_CASE("marvel-console drives marvel --console over a serial line", "[tools][
   CHECK(contains(session.output, "ok 2 places"));
   CHECK(contains(session.output, "err line 6: unknown command \"warp\""));
   CHECK(contains(session.output, "ok bye"));
+  CHECK(robot.wait(30) == 0);
+  CHECK(fs::exists(root / "board" / "models" / "models.mdb"));
+}
+
+TEST_CASE("marvel-console: Ctrl-C while a run is answered stops the robot's visit",
+          "[tools][console]") {
+  const fs::path tour = fs::path(MARVEL_BINARY_DIR) / "var" / "sequences" / "tour";
+  if (!fs::exists(tour / "914" / "visit-12" / "sequence.toml")) {
+    WARN("the recorded tour is missing (rendered by the marvel-render tour test)");
+    std::exit(77);
+  }
+  const fs::path root = fs::temp_directory_path() / "marvel-console-abort-test";
+  fs::remove_all(root);
+  fs::create_directories(root);
+  NullModem cable;
+  const fs::path board = serial_board(root, cable.robot_end());
+  Background robot({"--board", board.string(), "--tour", tour.string(), "--console", "--fresh"},
+                   root / "marvel.log");
+  REQUIRE(robot.shows("console", 5));
+  // The whole tour takes seconds: interrupt it once the first visit has been reported.
+  Background client(
+      {"--serial", cable.operator_end(), "--timeout", "60", "-c", "telemetry on", "-c", "run all"},
+      root / "client.log", MARVEL_CONSOLE_EXE);
+  REQUIRE(client.shows("tlm visit label=913/visit-01", 30));
+  ::kill(client.pid, SIGINT);
+  CHECK(client.wait(30) == 1);  // the run was answered with err
+  INFO(client.output());
+  INFO(robot.output());
+  CHECK(contains(client.output(), "marvel-console: abort sent (Ctrl-C again to quit)"));
+  CHECK(contains(client.output(), "err run: aborted by the operator: visit "));
+  CHECK(contains(client.output(), "; nothing of it was kept ("));
+  CHECK_FALSE(contains(client.output(), "ok 37 visits"));
+  // The robot goes on: progress (Ctrl-T) answers at once, status counts the abort.
+  const auto after = marvel::test::run_program(
+      MARVEL_CONSOLE_EXE, {"--serial", cable.operator_end(), "--timeout", "30", "-c", "progress",
+                           "-c", "status", "-c", "quit"});
+  INFO(after.output);
+  CHECK(after.exit_code == 0);
+  CHECK(contains(after.output, "tlm progress state=idle visits="));
+  CHECK(contains(after.output, " dropped, 1 aborts"));
   CHECK(robot.wait(30) == 0);
   CHECK(fs::exists(root / "board" / "models" / "models.mdb"));
 }

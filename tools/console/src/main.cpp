@@ -2,6 +2,7 @@
 #include <poll.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -28,7 +29,25 @@ constexpr int kExitOk = 0;
 constexpr int kExitCommandFailed = 1;  ///< A command was answered with err.
 constexpr int kExitLinkError = 2;      ///< The link could not open or failed.
 constexpr int kExitTimeout = 3;        ///< A command got no status line in time.
+constexpr int kExitInterrupted = 130;  ///< Ctrl-C twice while waiting (or once when idle).
 constexpr std::uint64_t kPollNs = 20'000'000;
+
+/// The robot's real-time bytes (docs/console.md), sent for the words `abort` and `progress`.
+constexpr char kAbortByte = 0x03;
+constexpr char kProgressByte = 0x14;
+
+/// SIGINT (Ctrl-C) count: the waiting loops look at it at least every kPollNs.
+volatile std::sig_atomic_t g_interrupts = 0;
+extern "C" void on_interrupt(int /*signal*/) { g_interrupts = g_interrupts + 1; }
+
+/// The real-time byte a typed word stands for, or 0 for a command line.
+char real_time_byte(std::string_view command) {
+  while (!command.empty() && command.back() == ' ') command.remove_suffix(1);
+  while (!command.empty() && command.front() == ' ') command.remove_prefix(1);
+  if (command == "abort") return kAbortByte;
+  if (command == "progress") return kProgressByte;
+  return 0;
+}
 
 /// The link and what it runs on (the CAN bus and its router when over CAN).
 struct Connection {
@@ -118,19 +137,35 @@ std::optional<std::vector<std::string>> receive(hal::ConsoleLink& link, LinePrin
   }
 }
 
-/// Batch mode: each command in turn, waiting for its status line.
+/// Batch mode: each command in turn, waiting for its status line (`abort` and `progress` are
+/// sent as the real-time bytes, without waiting). A Ctrl-C while waiting sends the abort byte.
 int run_commands(hal::ConsoleLink& link, hal::Clock& clock, const std::vector<std::string>& cmds,
                  double timeout_s) {
   LinePrinter printer;
   const auto timeout_ns = static_cast<std::uint64_t>(timeout_s * 1e9);
   int code = kExitOk;
   for (const std::string& cmd : cmds) {
+    const std::uint64_t deadline = clock.now_ns() + timeout_ns;
+    if (const char byte = real_time_byte(cmd); byte != 0) {
+      // Acted on at once by the robot and never answered with a status line.
+      if (!send_all(link, clock, std::string_view(&byte, 1), deadline)) return kExitLinkError;
+      continue;
+    }
     std::string line = cmd;
     line += "\r\n";
-    const std::uint64_t deadline = clock.now_ns() + timeout_ns;
     if (!send_all(link, clock, line, deadline)) return kExitLinkError;
     bool answered = false;
+    int interrupts_seen = g_interrupts;
     while (!answered) {
+      if (g_interrupts != interrupts_seen) {
+        // The first Ctrl-C stops the robot's running command, whose answer then ends it.
+        if (g_interrupts > 1) return kExitInterrupted;
+        interrupts_seen = g_interrupts;
+        std::fprintf(stderr, "marvel-console: abort sent (Ctrl-C again to quit)\n");
+        if (!send_all(link, clock, std::string_view(&kAbortByte, 1), deadline)) {
+          return kExitLinkError;
+        }
+      }
       if (clock.now_ns() >= deadline) {
         std::fprintf(stderr, "marvel-console: \"%s\": no ok or err line within %.0f s\n",
                      cmd.c_str(), timeout_s);
@@ -155,8 +190,9 @@ int run_commands(hal::ConsoleLink& link, hal::Clock& clock, const std::vector<st
   return code;
 }
 
-/// Interactive mode: lines typed on standard input go to the robot; everything it sends is
-/// printed as it arrives (replies, telemetry). Ends at the end of input, after waiting
+/// Interactive mode: lines typed on standard input go to the robot (the words `abort` and
+/// `progress` as the real-time bytes, at once); everything it sends is printed as it arrives
+/// (replies, telemetry). Ends at the end of input, after waiting
 /// `timeout_s` at most for the last answer, or when the robot ends the session.
 int interact(hal::ConsoleLink& link, hal::Clock& clock, double timeout_s) {
   LinePrinter printer;
@@ -164,7 +200,18 @@ int interact(hal::ConsoleLink& link, hal::Clock& clock, double timeout_s) {
   bool input_open = true;
   std::size_t waiting = 0;  ///< Commands sent and not answered yet.
   std::uint64_t end_ns = 0;
+  int interrupts_seen = 0;
   for (;;) {
+    if (g_interrupts != interrupts_seen) {
+      // Ctrl-C while an answer is awaited stops the robot's command; otherwise (or twice) quit.
+      if (waiting == 0 || g_interrupts > 1) return kExitInterrupted;
+      interrupts_seen = g_interrupts;
+      std::fprintf(stderr, "marvel-console: abort sent (Ctrl-C again to quit)\n");
+      if (!send_all(link, clock, std::string_view(&kAbortByte, 1),
+                    clock.now_ns() + 5'000'000'000ULL)) {
+        return kExitLinkError;
+      }
+    }
     if (input_open) {
       pollfd pfd{0, POLLIN, 0};
       if (::poll(&pfd, 1, 0) > 0) {
@@ -179,11 +226,18 @@ int interact(hal::ConsoleLink& link, hal::Clock& clock, double timeout_s) {
           if (buf[static_cast<std::size_t>(i)] != '\n') continue;
           std::string line = typed.substr(0, typed.size() - 1);
           typed.clear();
-          line += "\r\n";
+          if (!line.empty() && line.back() == '\r') line.pop_back();
+          const char byte = real_time_byte(line);
+          if (byte != 0) {
+            line.assign(1, byte);  // acted on at once, never answered with a status line
+          } else {
+            line += "\r\n";
+          }
           if (!send_all(link, clock, line, clock.now_ns() + 5'000'000'000ULL)) {
             return kExitLinkError;
           }
-          ++waiting;
+          // The robot answers every line but an empty one with one status line.
+          if (byte == 0 && line.find_first_not_of(" \t\r\n") != std::string::npos) ++waiting;
         }
       }
     }
@@ -202,7 +256,9 @@ int main(int argc, char** argv) {
   CLI::App app{
       "marvel-console: the operator's end of the robot's console (docs/console.md). Commands "
       "given with -c run in turn, each waiting for its ok or err line; without -c, lines "
-      "typed on standard input are sent and everything the robot sends is printed.",
+      "typed on standard input are sent and everything the robot sends is printed. The words "
+      "abort and progress send Ctrl-C and Ctrl-T, which the robot acts on at once; Ctrl-C "
+      "while an answer is awaited sends the abort, twice quits (exit 130).",
       "marvel-console"};
   std::string serial;
   unsigned baud = 115200;
@@ -234,6 +290,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "marvel-console: give exactly one of --serial, --can and --slcan\n");
     return kExitLinkError;
   }
+
+  struct sigaction interrupt {};
+  interrupt.sa_handler = on_interrupt;
+  sigemptyset(&interrupt.sa_mask);
+  ::sigaction(SIGINT, &interrupt, nullptr);
 
   marvel::drivers::MonotonicClock clock;
   Connection c;
