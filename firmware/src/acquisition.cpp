@@ -54,6 +54,11 @@ std::string AcquisitionFailure::describe() const {
   std::string text = where();
   text += ": ";
   text += hal::to_string(error);
+  if (detail_size > 0) {
+    text += " (";
+    text.append(detail.data(), detail_size);
+    text += ')';
+  }
   return text;
 }
 
@@ -74,6 +79,18 @@ Acquisition::Acquisition(const AcquisitionSettings& settings, core::ImageSize im
 bool Acquisition::fail(AcquisitionStage stage, int view, double angle_deg,
                        hal::Error error) noexcept {
   failure_ = AcquisitionFailure{stage, view, angle_deg, error};
+  return false;
+}
+
+bool Acquisition::fail_turntable(const hal::Turntable& turntable, AcquisitionStage stage, int view,
+                                 double angle_deg, hal::Error error) noexcept {
+  fail(stage, view, angle_deg, error);
+  if (turntable.status().state == hal::TurntableState::fault) {
+    const std::string_view detail = turntable.fault_detail();
+    AcquisitionFailure& f = *failure_;
+    f.detail_size = std::min(detail.size(), f.detail.size());
+    std::copy_n(detail.data(), f.detail_size, f.detail.data());
+  }
   return false;
 }
 
@@ -104,10 +121,10 @@ bool Acquisition::run(const AcquisitionDevices& d, ViewCallback on_view) {
     return fail(AcquisitionStage::home, -1, 0.0, hal::Error::cancelled);
   }
   if (auto homed = d.turntable.home(); !homed) {
-    return fail(AcquisitionStage::home, -1, 0.0, homed.error());
+    return fail_turntable(d.turntable, AcquisitionStage::home, -1, 0.0, homed.error());
   }
   if (auto idle = wait_idle(d, VisitPhase::home, -1, 0.0, settings_.home_timeout_ns); !idle) {
-    return fail(AcquisitionStage::home, -1, 0.0, idle.error());
+    return fail_turntable(d.turntable, AcquisitionStage::home, -1, 0.0, idle.error());
   }
   home_ns_ = timing.now_ns() - home_start;
   homed_deg_ = d.turntable.status().position_deg;
@@ -132,11 +149,11 @@ bool Acquisition::acquire_views(const AcquisitionDevices& d, const hal::Clock& t
     // A move unless the table already stands on the view (view 0 right after homing).
     if (v > 0 || std::fabs(d.turntable.status().position_deg - angle) > 1e-9) {
       if (auto moved = d.turntable.move_to(angle); !moved) {
-        complete = fail(AcquisitionStage::move, v, angle, moved.error());
+        complete = fail_turntable(d.turntable, AcquisitionStage::move, v, angle, moved.error());
         break;
       }
       if (auto idle = wait_idle(d, VisitPhase::move, v, angle, settings_.move_timeout_ns); !idle) {
-        complete = fail(AcquisitionStage::move, v, angle, idle.error());
+        complete = fail_turntable(d.turntable, AcquisitionStage::move, v, angle, idle.error());
         break;
       }
     }

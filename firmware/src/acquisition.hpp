@@ -2,6 +2,7 @@
 // each. The routine shared by `marvel --acquire` and the mission; its view loop allocates nothing.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -100,7 +101,12 @@ struct AcquisitionFailure {
   int view = -1;  ///< -1 before the views (home, camera start).
   double angle_deg = 0.0;
   hal::Error error = hal::Error::io_error;
-  /// "home: timeout", "view 3 (135 deg): capture: timeout". Allocates: after the loop only.
+  /// The turntable's fault_detail() when it failed the home or move in its fault state (a
+  /// fixed copy: set inside the loop); empty otherwise.
+  std::array<char, 128> detail{};
+  std::size_t detail_size = 0;
+  /// "home: timeout", "view 3 (135 deg): capture: timeout", "view 2 (90 deg): move: fault
+  /// (left wheel (node 3): axis_error 0x00000040)". Allocates: after the loop only.
   [[nodiscard]] std::string describe() const;
   /// Where it stopped: "home", "view 3 (135 deg): capture".
   [[nodiscard]] std::string where() const;
@@ -158,6 +164,9 @@ class Acquisition {
 
  private:
   bool fail(AcquisitionStage stage, int view, double angle_deg, hal::Error error) noexcept;
+  /// fail() for the turntable's home or move, with its fault detail when it is in fault.
+  bool fail_turntable(const hal::Turntable& turntable, AcquisitionStage stage, int view,
+                      double angle_deg, hal::Error error) noexcept;
   /// The progress check's answer (true without one).
   [[nodiscard]] bool ask(const AcquisitionDevices& d, VisitPhase phase, int view,
                          double angle_deg) const;

@@ -309,3 +309,68 @@ TEST_CASE("guarded loop: a progress check stops the acquisition mid-move, alloca
                                            robot.odometry.get(), robot.clock};
   CHECK(acquisition.run(plain));
 }
+
+namespace {
+
+/// The CAN robot's turntable, except that the move to `fault_deg` faults with a detail, as the
+/// drive-base turntable reports an axis error.
+class FaultingTurntable final : public hal::Turntable {
+ public:
+  FaultingTurntable(hal::Turntable& table, double fault_deg) : table_(table), at_(fault_deg) {}
+  hal::Result<void> home() override { return table_.home(); }
+  hal::Result<void> move_to(double angle_deg) override {
+    if (angle_deg == at_) faulted_ = true;
+    return table_.move_to(angle_deg);
+  }
+  hal::Result<void> stop() override { return table_.stop(); }
+  hal::Result<void> service(std::uint64_t now_ns) override {
+    if (faulted_) return std::unexpected(hal::Error::fault);
+    return table_.service(now_ns);
+  }
+  [[nodiscard]] hal::TurntableStatus status() const noexcept override {
+    hal::TurntableStatus s = table_.status();
+    if (faulted_) {
+      s.state = hal::TurntableState::fault;
+      s.last_fault = hal::Error::fault;
+    }
+    return s;
+  }
+  [[nodiscard]] std::string_view fault_detail() const noexcept override {
+    return faulted_ ? "left wheel (node 3): axis_error 0x00000040" : "";
+  }
+
+ private:
+  hal::Turntable& table_;
+  double at_;
+  bool faulted_ = false;
+};
+
+}  // namespace
+
+TEST_CASE("guarded loop: a turntable fault's detail is kept in the failure, allocating nothing",
+          "[guarded]") {
+  CanRobot robot;
+  FaultingTurntable table(*robot.turntable, 90.0);
+  firmware::Acquisition acquisition(settings(), robot.cameras.camera->image_size());
+  const firmware::AcquisitionDevices devices{*robot.cameras.camera, table, robot.odometry.get(),
+                                             robot.clock};
+  hil::LoopAllocationGuard guard;
+  guard.install();
+  CHECK_FALSE(acquisition.run(devices));
+  guard.uninstall();
+  CHECK(guard.allocations() == 0);
+  REQUIRE(acquisition.failure().has_value());
+  CHECK(acquisition.failure()->describe() ==
+        "view 2 (90 deg): move: fault (left wheel (node 3): axis_error 0x00000040)");
+  // A failure that is not the turntable's fault carries no detail.
+  CanRobot second;
+  second.drive.set_never_homes(true);
+  firmware::AcquisitionSettings s = settings();
+  s.home_timeout_ns = kSecond;
+  firmware::Acquisition other(s, second.cameras.camera->image_size());
+  const firmware::AcquisitionDevices plain{*second.cameras.camera, *second.turntable,
+                                           second.odometry.get(), second.clock};
+  CHECK_FALSE(other.run(plain));
+  REQUIRE(other.failure().has_value());
+  CHECK(other.failure()->describe() == "home: timeout");
+}

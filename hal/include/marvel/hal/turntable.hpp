@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string_view>
 
 #include "marvel/hal/error.hpp"
 
@@ -54,6 +55,10 @@ class Turntable {
   virtual Result<void> service(std::uint64_t now_ns) = 0;
 
   [[nodiscard]] virtual TurntableStatus status() const noexcept = 0;
+  /// What the last fault was, in the driver's words ("right wheel (node 4): axis_error
+  /// 0x00000040"), when it knows more than status().last_fault says; empty otherwise. Valid
+  /// until the next call on the turntable. Allocates nothing.
+  [[nodiscard]] virtual std::string_view fault_detail() const noexcept { return {}; }
 };
 
 }  // namespace marvel::hal

@@ -148,7 +148,7 @@ class OdriveSpinTurntable final : public hal::Turntable, private CanFrameSink {
   /// e.g. "left wheel (node 3): axis_error 0x00000040" or "right wheel (node 4): no
   /// heartbeat for 501 ms (heartbeat_timeout_s 500 ms)"; empty before any fault. Kept, like
   /// last_fault, until the next fault. Valid until the next call of a non-const member.
-  [[nodiscard]] std::string_view fault_detail() const noexcept {
+  [[nodiscard]] std::string_view fault_detail() const noexcept override {
     return {fault_detail_, fault_detail_size_};
   }
 
