@@ -11,6 +11,7 @@ marvel_library(marvel_drivers
     src/monotonic_clock.cpp
     src/file_storage.cpp
     src/fd_console_link.cpp
+    src/service_notifier.cpp
     ${MARVEL_DRIVERS_CAN_SOURCES}
     ${MARVEL_DRIVERS_GPIO_SOURCES}
     ${MARVEL_DRIVERS_V4L2_SOURCES}

@@ -53,6 +53,7 @@ struct Session {
   MissionContext& ctx;
   VisitSource& source;
   Console* console = nullptr;
+  drivers::ServiceNotifier& service;
   hal::Clock& clock;
   std::uint64_t started_ns = 0;
   std::size_t visits_run = 0;
@@ -137,6 +138,7 @@ bool play_one(Session& s, ConsoleReply& reply, std::map<std::string, std::size_t
     ++decided[std::string(to_string(report.decision))];
   }
   s.last_visit = lines.empty() ? report.label : lines.front();
+  (void)s.service.status(s.last_visit);
   for (const std::string& l : lines) reply.line(l);
   if (s.telemetry_on && s.console) {
     // Sent ahead of the reply: a visit's telemetry goes out as soon as the visit ends.
@@ -409,7 +411,10 @@ int run_console(const boards::BoardConfig& board, const ConsoleOptions& options,
 
   std::ostringstream setup;
   const int code = with_mission(board, options.fresh, setup, err, [&](MissionContext& ctx) {
-    Session session{.board = board, .ctx = ctx, .source = source, .clock = clock};
+    drivers::ServiceNotifier none;
+    drivers::ServiceNotifier& service = options.service ? *options.service : none;
+    Session session{
+        .board = board, .ctx = ctx, .source = source, .service = service, .clock = clock};
     session.started_ns = clock.now_ns();
     Console console(**link, clock, session_commands(session));
     session.console = &console;
@@ -417,6 +422,7 @@ int run_console(const boards::BoardConfig& board, const ConsoleOptions& options,
     // While a visit runs, the operator can stop it (Ctrl-C) or ask where it is (Ctrl-T).
     const auto check = [&](const VisitProgress& at) {
       session.running.at = at;
+      (void)service.keep_alive(clock.now_ns());
       return console.poll_while_busy();
     };
     ctx.mission.set_progress_check(check);
@@ -440,7 +446,13 @@ int run_console(const boards::BoardConfig& board, const ConsoleOptions& options,
                 "\r\n";
     }
     if (!console.send(banner)) return 1;
+    (void)service.ready(printf_string("console ready; %zu places; visits from %s",
+                                      ctx.mission.database().size(),
+                                      source.tour      ? "the recorded tour"
+                                      : source.devices ? "the board's devices"
+                                                       : "nowhere (see status)"));
     return console.serve(kPollNs, [&] {
+      (void)service.keep_alive(clock.now_ns());
       if (session.telemetry_on && clock.now_ns() >= session.next_heartbeat_ns) {
         session.next_heartbeat_ns = clock.now_ns() + session.telemetry_period_ns;
         if (!console.telemetry(heartbeat(session))) return false;

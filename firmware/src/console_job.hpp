@@ -7,6 +7,7 @@
 #include <ostream>
 
 #include "marvel/boards/board_config.hpp"
+#include "marvel/drivers/service_notifier.hpp"
 
 namespace marvel::firmware {
 
@@ -14,6 +15,9 @@ struct ConsoleOptions {
   std::filesystem::path tour;  ///< A recorded tour to replay; empty: the board's, if any.
   std::optional<std::size_t> max_visits;
   bool fresh = false;  ///< Start from an empty database (the saved one is replaced).
+  /// The service manager (systemd): told when the console serves, each visit's line, and kept
+  /// alive while idle and during visits. Null: nobody to tell.
+  drivers::ServiceNotifier* service = nullptr;
 };
 
 /// Opens the board's console ([devices.console]: stdio, a serial tty, or ISO-TP on a CAN bus)

@@ -74,18 +74,28 @@ int run(int argc, const char* const* argv, std::ostream& out, std::ostream& err)
   write_boot_report(out, MARVEL_VERSION, *board, *arena);
   if (!acquire_dir.empty()) return run_acquire(*board, acquire_dir, out, err);
   if (report_only) return kExitOk;
+  // Run as a service (systemd Type=notify): readiness, status and the watchdog's keep-alive.
+  auto service = drivers::ServiceNotifier::open(drivers::ServiceEnvironment::current());
+  if (!service) {
+    err << "marvel: service manager: " << service.error() << "; it is not notified\n";
+    service = drivers::ServiceNotifier{};
+  }
+  int code = 0;
   if (console) {
     ConsoleOptions options;
     options.tour = tour_dir;
     if (max_visits > 0) options.max_visits = max_visits;
     options.fresh = tour.fresh;
-    const int code = run_console(*board, options, out, err);
-    return code == 0 ? kExitOk : code == 2 ? kExitConfigError : kExitRuntimeError;
+    options.service = &*service;
+    code = run_console(*board, options, out, err);
+  } else {
+    // The main job: the mission over the recorded tour through the replay devices.
+    tour.tour = tour_dir;
+    if (max_visits > 0) tour.max_visits = max_visits;
+    tour.service = &*service;
+    code = run_tour(*board, tour, out, err);
   }
-  // The main job: the mission over the recorded tour through the replay devices.
-  tour.tour = tour_dir;
-  if (max_visits > 0) tour.max_visits = max_visits;
-  const int code = run_tour(*board, tour, out, err);
+  (void)service->stopping();
   return code == 0 ? kExitOk : code == 2 ? kExitConfigError : kExitRuntimeError;
 }
 

@@ -306,10 +306,16 @@ int run_tour(const boards::BoardConfig& board, const TourOptions& options, std::
     TourPlayer player(board, std::move(*tour));
     out << "tour: " << player.visits().size() << " visits from " << player.directory().string()
         << '\n';
+    drivers::MonotonicClock clock;
+    drivers::ServiceNotifier none;
+    drivers::ServiceNotifier& service = options.service ? *options.service : none;
+    (void)service.ready(printf_string("tour of %zu visits", player.visits().size()));
     while (!player.done()) {
+      (void)service.keep_alive(clock.now_ns());
       const TourPlayer::Played p = player.play_next(ctx.mission);
       if (p.recording_error) err << "marvel: " << p.report.label << ": " << p.report.error << '\n';
       for (const std::string& l : p.lines) out << l << '\n';
+      if (!p.lines.empty()) (void)service.status(p.lines.front());
     }
     out << "summary: " << player.visits().size() << " visits;";
     for (const auto& [name, n] : player.decisions()) out << ' ' << name << ' ' << n << ';';

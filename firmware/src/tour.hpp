@@ -15,6 +15,7 @@
 
 #include "marvel/boards/board_config.hpp"
 #include "marvel/core/perf.hpp"
+#include "marvel/drivers/service_notifier.hpp"
 #include "mission.hpp"
 #include "model_store.hpp"
 
@@ -39,6 +40,9 @@ struct TourOptions {
   std::filesystem::path tour;  ///< Empty: the board's [devices.sequence] directory.
   std::optional<std::size_t> max_visits;
   bool fresh = false;  ///< Start from an empty database (the saved one is replaced).
+  /// The service manager (systemd), told when the job is ready, each visit's line, and kept
+  /// alive between visits. Null: nobody to tell.
+  drivers::ServiceNotifier* service = nullptr;
 };
 
 /// The lines the firmware prints for a visit: the decision line (place, pose, recognition

@@ -10,6 +10,7 @@
 #include <string>
 #include <string_view>
 
+#include "notify_socket.hpp"
 #include "run_program.hpp"
 
 namespace fs = std::filesystem;
@@ -73,12 +74,16 @@ struct Session {
     board = (root / "boards" / "host-sim").string();
   }
 
-  marvel::test::RunResult type(const std::string& commands, bool fresh) {
+  /// Runs `marvel --console` with `commands` on standard input; `env` (NAME=value) are set
+  /// for it.
+  marvel::test::RunResult type(const std::string& commands, bool fresh,
+                               const std::vector<std::string>& env = {}) {
     const fs::path input = root / "commands.txt";
     std::ofstream(input) << commands;
-    std::vector<std::string> args{"--board", board, "--tour", tour.string(), "--console"};
+    std::vector<std::string> args = env;
+    args.insert(args.end(), {MARVEL_EXE, "--board", board, "--tour", tour.string(), "--console"});
     if (fresh) args.push_back("--fresh");
-    return marvel::test::run_program(MARVEL_EXE, args, input.string());
+    return marvel::test::run_program("/usr/bin/env", args, input.string());
   }
 };
 
@@ -233,4 +238,43 @@ TEST_CASE("marvel --console: Ctrl-T reports the running visit, Ctrl-C stops it a
   CHECK(contains(again, "  visit 913/visit-01   new        place-1"));
   CHECK(contains(again, "ok 1 visit: new 1"));
   CHECK(reply_to(out.output, 4) == "ok bye\r\n");
+}
+
+TEST_CASE(
+    "marvel --console under a service manager: ready, each visit's status, keep-alive, "
+    "stopping",
+    "[firmware][console]") {
+  Session s;
+  marvel::test::NotifySocket manager("marvel-console-notify");
+  manager.collect();
+  // A 20 ms watchdog: a keep-alive at least every 10 ms, idle or in a visit.
+  const auto out =
+      s.type("run 3\r\nquit\r\n", true, {"NOTIFY_SOCKET=" + manager.name(), "WATCHDOG_USEC=20000"});
+  INFO(out.output);
+  REQUIRE(out.exit_code == 0);
+  const std::vector<std::string> got = manager.received();
+  REQUIRE(got.size() >= 6);
+  CHECK(got.front() == "READY=1\nSTATUS=console ready; 0 places; visits from the recorded tour");
+  CHECK(got.back() == "STOPPING=1");
+  std::size_t keep_alives = 0;
+  std::vector<std::string> statuses;
+  for (const std::string& m : got) {
+    if (m == "WATCHDOG=1") ++keep_alives;
+    if (m.starts_with("STATUS=")) statuses.push_back(m.substr(7));
+  }
+  // Three visits take well over 30 ms here (about 50 ms each).
+  CHECK(keep_alives >= 3);
+  REQUIRE(statuses.size() == 3);
+  CHECK(statuses[0].starts_with("visit 913/visit-01   new        place-1"));
+  CHECK(statuses[2].starts_with("visit 915/visit-01   new        place-3"));
+
+  // A malformed watchdog period is named, and the console serves without notifying.
+  const auto bad =
+      s.type("version\r\n", true, {"NOTIFY_SOCKET=" + manager.name(), "WATCHDOG_USEC=ten"});
+  CHECK(bad.exit_code == 0);
+  CHECK(contains(bad.output,
+                 "marvel: service manager: WATCHDOG_USEC: \"ten\" is not a watchdog period in "
+                 "microseconds (1..3600000000); it is not notified"));
+  CHECK(contains(bad.output, "ok marvel 0.1.0"));
+  CHECK(manager.received().empty());
 }

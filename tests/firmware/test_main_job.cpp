@@ -7,6 +7,7 @@
 #include <sstream>
 #include <string>
 
+#include "notify_socket.hpp"
 #include "run_program.hpp"
 
 namespace fs = std::filesystem;
@@ -64,10 +65,21 @@ TEST_CASE("marvel runs the mission over the tour, saves the database and reloads
   const fs::path db = root / "var" / "host-sim" / "models.mdb";
   REQUIRE(fs::exists(db));
   CHECK(fs::file_size(db) > 64);
+  // Run as a service (NOTIFY_SOCKET set, as systemd's Type=notify does): ready once the
+  // database is loaded, each visit's line as its status, and stopping at the end.
+  marvel::test::NotifySocket manager("marvel-main-notify");
+  manager.collect();
   const auto second = marvel::test::run_program(
-      MARVEL_EXE, {"--board", board, "--tour", tour.string(), "--visits", "3"});
+      "/usr/bin/env", {"NOTIFY_SOCKET=" + manager.name(), "WATCHDOG_USEC=1000000", MARVEL_EXE,
+                       "--board", board, "--tour", tour.string(), "--visits", "3"});
   INFO(second.output);
   REQUIRE(second.exit_code == 0);
+  const std::vector<std::string> told = manager.received();
+  REQUIRE(told.size() >= 6);
+  CHECK(told[0] == "READY=1\nSTATUS=tour of 3 visits");
+  CHECK(told[1] == "WATCHDOG=1");  // the first keep-alive goes out at once
+  CHECK(told[2].starts_with("STATUS=visit 913/visit-01   recognised"));
+  CHECK(told.back() == "STOPPING=1");
   CHECK(second.output.find("models: 0 loaded") == std::string::npos);
   const std::size_t loaded_at = second.output.find("\nmodels: ");
   REQUIRE(loaded_at != std::string::npos);

@@ -23,9 +23,11 @@ marvel_test(test_alloc_guard
   DEPS marvel_alloc_guard Threads::Threads
   LABELS unit)
 
-# marvel_run_program: header-only helper that runs a built program and captures its output.
+# marvel_run_program: header-only helpers: run a built program and capture its output
+# (run_program.hpp), a service manager's notification socket (notify_socket.hpp).
 add_library(marvel_run_program INTERFACE)
 target_include_directories(marvel_run_program INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(marvel_run_program INTERFACE Threads::Threads)
 
 # marvel_turn_trials: header-only, the rendered robot-turning trials of the shipped scenes with
 # the seeds every rotation test shares (turn_trials.hpp).
