@@ -322,6 +322,8 @@ class ServingClock final : public marvel::hal::Clock {
     if (deadline_ns > now_) now_ = deadline_ns;
     for (marvel::drivers::can::CanConsoleLink* link : links) (void)link->service();
   }
+  /// Time passing without a sleep (work being done): nothing is served.
+  void advance_ns(std::uint64_t delta_ns) noexcept { now_ += delta_ns; }
   std::vector<marvel::drivers::can::CanConsoleLink*> links;
 
  private:
@@ -379,4 +381,73 @@ TEST_CASE("the console over ISO-TP on a CAN bus: commands in, multi-frame replie
   CHECK(answer.ends_with("ok bye\r\n"));
   CHECK(console.counters().bytes_dropped == 0);
   CHECK((*robot)->counters().tx.messages >= 3);
+}
+
+TEST_CASE("the CAN console takes a multi-frame command while a command runs (flow control)",
+          "[console][can]") {
+  namespace can = marvel::drivers::can;
+  can::LoopbackBus bus;
+  can::CanRouter robot_router(*bus.endpoint());
+  can::CanRouter operator_router(*bus.endpoint());
+  ServingClock clock;  // the robot's sleeps (sending replies) serve the operator's end
+  can::IsoTpParams robot_params;
+  robot_params.tx_id = 0x7E8;
+  robot_params.rx_id = 0x7E0;
+  can::IsoTpParams operator_params;
+  operator_params.tx_id = 0x7E0;
+  operator_params.rx_id = 0x7E8;
+  auto robot = can::CanConsoleLink::open(robot_router, clock, robot_params);
+  auto op = can::CanConsoleLink::open(operator_router, clock, operator_params);
+  REQUIRE(robot.has_value());
+  REQUIRE(op.has_value());
+  clock.links = {op->get()};  // the robot's end is served by the console alone
+
+  std::vector<std::string> seen;
+  int polls = 0;
+  Console* running = nullptr;
+  Console console(
+      **robot, clock,
+      {{"spin", "spin", "2 s of work, polling as a visit does", 0, 0,
+        [&](std::span<const std::string_view>, ConsoleReply& r) {
+          for (int step = 0; step < 400; ++step) {  // 400 x 5 ms: twice N_Bs
+            if (step == 2) {
+              // The operator sends a command of several frames (FF, then CFs after the FC).
+              const std::string typed = "echo sent-while-the-robot-was-busy\r\n\x14";
+              REQUIRE((*op)->write(bytes_of(typed)).value() == typed.size());
+            }
+            REQUIRE((*op)->service().has_value());  // the operator's machine runs meanwhile
+            ++polls;
+            if (!running->poll_while_busy()) return r.error("spin: aborted");
+            clock.advance_ns(Console::kBusyPollNs);
+          }
+          r.ok("spun");
+        }},
+       {"echo", "echo WORD", "answer the word", 1, 1,
+        [&](std::span<const std::string_view> args, ConsoleReply& r) {
+          seen.emplace_back(args[0]);
+          r.ok(std::string(args[0]));
+        }}});
+  running = &console;
+  const std::string start = "spin\r\n";
+  REQUIRE((*op)->write(bytes_of(start)).value() == start.size());
+  REQUIRE((*op)->flush(100'000'000).value_or(false));  // one frame: no flow control needed
+  int rounds = 0;
+  CHECK(console.serve(1'000'000, [&] {
+    (void)(*op)->service();
+    return ++rounds < 50;
+  }) == 0);
+  CHECK(polls == 400);
+  // The robot answered the operator's first frame with flow control during the 2 s command, so
+  // the operator's sender did not time out, and the command ran after it.
+  CHECK((*op)->counters().tx.n_bs_timeouts == 0);
+  CHECK(seen == std::vector<std::string>{"sent-while-the-robot-was-busy"});
+  std::string answer;
+  std::array<std::byte, 64> buf{};
+  for (int i = 0; i < 200 && !answer.ends_with("ok sent-while-the-robot-was-busy\r\n"); ++i) {
+    REQUIRE((*op)->wait_readable(1'000'000).has_value());
+    const auto n = (*op)->read(buf);
+    REQUIRE(n.has_value());
+    for (std::size_t k = 0; k < *n; ++k) answer += static_cast<char>(buf[k]);
+  }
+  CHECK(answer == "tlm progress\r\nok spun\r\nok sent-while-the-robot-was-busy\r\n");
 }
