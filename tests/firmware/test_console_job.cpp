@@ -11,6 +11,7 @@
 #include <string_view>
 
 #include "notify_socket.hpp"
+#include "recorded_tour.hpp"
 #include "run_program.hpp"
 
 namespace fs = std::filesystem;
@@ -61,11 +62,7 @@ struct Session {
   fs::path tour;
 
   Session() {
-    tour = fs::path(MARVEL_BINARY_DIR) / "var" / "sequences" / "tour";
-    if (!fs::exists(tour / "914" / "visit-12" / "sequence.toml")) {
-      WARN("the recorded tour is missing (rendered by the marvel-render tour test)");
-      std::exit(77);
-    }
+    tour = marvel::test::recorded_tour_or_skip();
     root = fs::temp_directory_path() / "marvel-console-job-test";
     fs::remove_all(root);
     fs::create_directories(root / "boards" / "host-sim");

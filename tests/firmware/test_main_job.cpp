@@ -8,6 +8,7 @@
 #include <string>
 
 #include "notify_socket.hpp"
+#include "recorded_tour.hpp"
 #include "run_program.hpp"
 
 namespace fs = std::filesystem;
@@ -24,11 +25,7 @@ std::size_t count_of(const std::string& text, const std::string& what) {
 
 TEST_CASE("marvel runs the mission over the tour, saves the database and reloads it",
           "[firmware][main]") {
-  const fs::path tour = fs::path(MARVEL_BINARY_DIR) / "var" / "sequences" / "tour";
-  if (!fs::exists(tour / "914" / "visit-12" / "sequence.toml")) {
-    WARN("the recorded tour is missing (rendered by the marvel-render tour test)");
-    std::exit(77);
-  }
+  const fs::path tour = marvel::test::recorded_tour_or_skip();
   const fs::path root = fs::temp_directory_path() / "marvel-main-job-test";
   fs::remove_all(root);
   fs::create_directories(root / "boards" / "host-sim");

@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "recorded_tour.hpp"
 #include "run_program.hpp"
 
 extern char** environ;
@@ -162,11 +163,7 @@ fs::path serial_board(const fs::path& root, const std::string& tty) {
 }  // namespace
 
 TEST_CASE("marvel-console drives marvel --console over a serial line", "[tools][console]") {
-  const fs::path tour = fs::path(MARVEL_BINARY_DIR) / "var" / "sequences" / "tour";
-  if (!fs::exists(tour / "914" / "visit-12" / "sequence.toml")) {
-    WARN("the recorded tour is missing (rendered by the marvel-render tour test)");
-    std::exit(77);
-  }
+  const fs::path tour = marvel::test::recorded_tour_or_skip();
   const fs::path root = fs::temp_directory_path() / "marvel-console-tool-test";
   fs::remove_all(root);
   fs::create_directories(root);
@@ -210,11 +207,7 @@ TEST_CASE("marvel-console drives marvel --console over a serial line", "[tools][
 
 TEST_CASE("marvel-console: Ctrl-C while a run is answered stops the robot's visit",
           "[tools][console]") {
-  const fs::path tour = fs::path(MARVEL_BINARY_DIR) / "var" / "sequences" / "tour";
-  if (!fs::exists(tour / "914" / "visit-12" / "sequence.toml")) {
-    WARN("the recorded tour is missing (rendered by the marvel-render tour test)");
-    std::exit(77);
-  }
+  const fs::path tour = marvel::test::recorded_tour_or_skip();
   const fs::path root = fs::temp_directory_path() / "marvel-console-abort-test";
   fs::remove_all(root);
   fs::create_directories(root);

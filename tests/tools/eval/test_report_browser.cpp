@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "marvel/imageio/read.hpp"
+#include "recorded_tour.hpp"
 #include "run_program.hpp"
 
 namespace fs = std::filesystem;
@@ -62,11 +63,7 @@ TEST_CASE("marvel-eval's report renders in headless Chromium", "[.browser]") {
     WARN("Chromium is not installed (" << exe << "; tools/setup/install-deps.sh installs it)");
     std::exit(77);
   }
-  const fs::path tour = fs::path(MARVEL_BINARY_DIR) / "var" / "sequences" / "tour";
-  if (!fs::exists(tour / "914" / "visit-12" / "sequence.toml")) {
-    WARN("the recorded tour is missing (rendered by the marvel-render tour test)");
-    std::exit(77);
-  }
+  const fs::path tour = marvel::test::recorded_tour_or_skip();
   const fs::path out = fs::path(MARVEL_BINARY_DIR) / "var" / "eval" / "browser-check";
   fs::remove_all(out);
   const auto eval = marvel::test::run_program(
