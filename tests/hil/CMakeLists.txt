@@ -164,3 +164,16 @@ marvel_hil_vm_test(mission-camera-stops SCRIPT mission.sh TIMEOUT 240
       "HIL_COMMANDS=run\\nstatus\\nquit\\n"
       "HIL_EXPECTS=err run: visit live-1 failed: #capture: fault#  places 0, #ok bye"
   FIXTURES hil_sequence)
+
+# The operator's Ctrl-C during the live visit: marvel --console on the CAN bench board with its
+# console as ISO-TP on vcan0 (the drives' bus), driven by marvel-console from a fifo; `progress`
+# finds a move under way, `abort` stops it: the run's err line, the drive's emergency stop on the
+# wire (marvel-hil-mks-watch), nothing saved, status counts the abort, and the next run makes a
+# visit and the save (docs/hil-bench.md, "The operator's abort during a live visit").
+add_executable(marvel-hil-mks-watch mks_watch.cpp)
+marvel_target_defaults(marvel-hil-mks-watch)
+marvel_hil_vm_test(mission-abort SCRIPT mission-abort.sh TIMEOUT 240
+  BINS marvel-hil-bench marvel marvel-console marvel-hil-mks-watch
+  FILES "${PROJECT_SOURCE_DIR}/boards=/hil/boards" "${MARVEL_HIL_SEQUENCE}=/hil/sequence"
+  ENV "HIL_FW_TIMEOUT=210"
+  FIXTURES hil_sequence)
