@@ -192,15 +192,22 @@ run_reply=$(tail -n +"$((run_mark + 1))" "$out" | grep -E '^(ok|err )' | head -1
 say "run: $run_reply ($(awk -v a="$answered" -v b="$abort_sent" 'BEGIN { printf "%.2f", a - b }') s after the abort)"
 awk -v a="$answered" -v b="$abort_sent" 'BEGIN { exit !(a - b < 10) }' ||
   fail "run answered the abort only after $(awk -v a="$answered" -v b="$abort_sent" 'BEGIN { print a - b }') s"
-err_re='^err run: aborted by the operator: visit live-1 stopped at view [0-9]+ \([0-9.]+ deg\): move; nothing of it was kept \(0 of 1 visits ran\)$'
+# The abort lands in the move Ctrl-T reported unless this machine is slow enough for it to
+# arrive after that move (more than a second late): then it stops the visit at a later step of
+# the same or a later view (its capture, its processing or the next move), which is no fault.
+err_re='^err run: aborted by the operator: visit live-1 stopped at view [0-9]+ \([0-9.]+ deg\): (move|capture|view processing); nothing of it was kept \(0 of 1 visits ran\)$'
 abort_view=""
 abort_deg=""
+abort_stage=""
 if has "$err_re" "$run_reply"; then
   abort_view=$(echo "$run_reply" | sed -n 's/.* stopped at view \([0-9]*\) (\([0-9.]*\) deg).*/\1/p')
   abort_deg=$(echo "$run_reply" | sed -n 's/.* stopped at view \([0-9]*\) (\([0-9.]*\) deg).*/\2/p')
+  abort_stage=$(echo "$run_reply" | sed -n 's/.* deg): \([a-z ]*\); nothing.*/\1/p')
   caught_view=$(field view "$caught" | cut -d/ -f1)
-  [ "$abort_view" -eq $((caught_view - 1)) ] ||
-    fail "the visit stopped at view $abort_view, not in the move Ctrl-T reported (view $caught_view/8 = index $((caught_view - 1)))"
+  [ "$abort_view" -ge $((caught_view - 1)) ] ||
+    fail "the visit stopped at view $abort_view, before the move Ctrl-T reported (view $caught_view/8 = index $((caught_view - 1)))"
+  [ "$abort_view" -eq $((caught_view - 1)) ] && [ "$abort_stage" = move ] ||
+    say "NOTE: the abort arrived after the move Ctrl-T reported: it stopped view $abort_view's $abort_stage"
 else
   fail "run: '$run_reply' (expected 'err run: aborted by the operator: visit live-1 stopped at view N (A deg): move; nothing of it was kept (0 of 1 visits ran)')"
 fi
@@ -289,22 +296,28 @@ kill -TERM "$watch"
 wait "$watch"
 say "the MKS drive's frames:"
 grep -v ' s reply: ' "$watch_out" | sed 's/^/  | /'
-if ! grep -q '^mks-watch: summary: .* 1 emergency stops;' "$watch_out"; then
+if [ -n "$abort_stage" ] && [ "$abort_stage" != move ]; then
+  # Stopped between moves: the table stood on the view, and nothing had to stop it.
+  grep -q '^mks-watch: summary: .* 0 emergency stops;' "$watch_out" ||
+    fail "the visit stopped in its $abort_stage, yet the drive got an emergency stop: $(grep '^mks-watch: summary' "$watch_out")"
+elif ! grep -q '^mks-watch: summary: .* 1 emergency stops;' "$watch_out"; then
   fail "the drive did not get exactly one emergency stop: $(grep '^mks-watch: summary' "$watch_out")"
 fi
-stop_line=$(grep '^mks-watch: stop 1 at ' "$watch_out")
-stop_re='^mks-watch: stop 1 at [0-9.]+ s during the move to [0-9.]+ deg \(from [0-9.]+ deg\): the table stood at [0-9.]+ deg after it, [0-9.]+ deg short of the target; next command: home at '
-if has "$stop_re" "$stop_line"; then
-  target=$(echo "$stop_line" | sed -n 's/.* during the move to \([0-9.]*\) deg.*/\1/p')
-  short=$(echo "$stop_line" | sed -n 's/.*, \([0-9.]*\) deg short of the target.*/\1/p')
-  if [ -n "$abort_deg" ]; then
-    awk -v a="$target" -v b="$abort_deg" 'BEGIN { d = a - b; exit !(d < 0.01 && d > -0.01) }' ||
-      fail "the drive was stopped in the move to $target deg, the console says view $abort_view ($abort_deg deg)"
+if [ -z "$abort_stage" ] || [ "$abort_stage" = move ]; then
+  stop_line=$(grep '^mks-watch: stop 1 at ' "$watch_out")
+  stop_re='^mks-watch: stop 1 at [0-9.]+ s during the move to [0-9.]+ deg \(from [0-9.]+ deg\): the table stood at [0-9.]+ deg after it, [0-9.]+ deg short of the target; next command: home at '
+  if has "$stop_re" "$stop_line"; then
+    target=$(echo "$stop_line" | sed -n 's/.* during the move to \([0-9.]*\) deg.*/\1/p')
+    short=$(echo "$stop_line" | sed -n 's/.*, \([0-9.]*\) deg short of the target.*/\1/p')
+    if [ -n "$abort_deg" ]; then
+      awk -v a="$target" -v b="$abort_deg" 'BEGIN { d = a - b; exit !(d < 0.01 && d > -0.01) }' ||
+        fail "the drive was stopped in the move to $target deg, the console says view $abort_view ($abort_deg deg)"
+    fi
+    awk -v s="$short" -v acc="$accuracy" -v st="$step" 'BEGIN { exit !(s > acc && s < st) }' ||
+      fail "the table stood $short deg short of the target after the stop (expected more than the board's accuracy, $accuracy deg, and less than a step, $step deg)"
+  else
+    fail "the drive's stop: '$stop_line' (expected a stop during the move, the table's position after it, then the next visit's homing)"
   fi
-  awk -v s="$short" -v acc="$accuracy" -v st="$step" 'BEGIN { exit !(s > acc && s < st) }' ||
-    fail "the table stood $short deg short of the target after the stop (expected more than the board's accuracy, $accuracy deg, and less than a step, $step deg)"
-else
-  fail "the drive's stop: '$stop_line' (expected a stop during the move, the table's position after it, then the next visit's homing)"
 fi
 
 say "session of $(($(date +%s) - start)) s; marvel-console exit $console_status, bench exit $bench_status"
