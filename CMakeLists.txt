@@ -36,6 +36,7 @@ add_subdirectory(sim)
 add_subdirectory(boards)
 add_subdirectory(firmware)
 add_subdirectory(tools)
+add_subdirectory(tools/deploy)  # install rules, systemd unit, Debian packages (docs/deploy.md)
 
 if(MARVEL_BUILD_TESTS)
   enable_testing()

@@ -11,6 +11,9 @@ packages=(
   v4l-utils
   # marvel-eval's HTML report checked in headless Chromium (tests/tools/eval), with a font for text
   chromium fonts-dejavu-core
+  # Debian packages of the firmware (tools/deploy, tests/deploy): dpkg-deb, dpkg-shlibdeps, and
+  # systemd-analyze to verify the unit
+  dpkg dpkg-dev systemd
 )
 
 missing=()
