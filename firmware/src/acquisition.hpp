@@ -34,7 +34,7 @@ enum class VisitPhase : std::uint8_t {
 /// Where a running visit is, for a progress check.
 struct VisitProgress {
   VisitPhase phase = VisitPhase::home;
-  int view = -1;           ///< The view (from 0); -1 before the views.
+  int view = -1;           ///< The view (from 0); -1 before the views, the last after them.
   int views = 0;           ///< Views of the visit.
   double angle_deg = 0.0;  ///< The view's commanded angle.
 };

@@ -242,7 +242,10 @@ void Mission::save(MissionDevices& d, VisitReport& r) {
 }
 
 bool Mission::go_on(VisitPhase phase, std::string_view where, VisitReport& r) {
-  if (!progress_ || progress_(VisitProgress{phase, -1, config_.acquisition.views, 0.0})) {
+  // After the views: the table stands on the last one.
+  const int last = config_.acquisition.views - 1;
+  if (!progress_ || progress_(VisitProgress{phase, last, config_.acquisition.views,
+                                            config_.acquisition.step_angle_deg * last})) {
     return true;
   }
   r.decision = Decision::aborted;
