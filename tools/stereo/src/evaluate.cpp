@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -133,7 +134,10 @@ std::string table(const std::vector<Row>& rows, bool markdown) {
 }  // namespace
 
 int run_eval(const EvalArgs& args) {
-  static Workspace ws;
+  // On the heap, once: a static workspace's initialised members would put its 12 MB into the
+  // executable's data segment.
+  static const std::unique_ptr<Workspace> workspace = std::make_unique<Workspace>();
+  Workspace& ws = *workspace;
   std::vector<core::MatchedEdgel> storage(kProfile.max_matches);
   std::vector<Row> rows;
   cv::setNumThreads(1);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <system_error>
 
@@ -132,7 +133,10 @@ int run_pair(const PairArgs& args) {
                  ec.message().c_str());
     return 1;
   }
-  static Workspace ws;
+  // On the heap, once: a static workspace's initialised members would put its 12 MB into the
+  // executable's data segment.
+  static const std::unique_ptr<Workspace> workspace = std::make_unique<Workspace>();
+  Workspace& ws = *workspace;
   std::vector<core::MatchedEdgel> storage(kProfile.max_matches);
   const cs::StereoMatcher matcher(ep, mp);
   MatchRun run;
