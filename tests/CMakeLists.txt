@@ -23,8 +23,11 @@ function(marvel_test name)
     MARVEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     MARVEL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   marvel_target_defaults(${name})
+  # --warn NoTests: a CTest test whose name matches no test case fails instead of passing with
+  # nothing run (a ';' in a TEST_CASE name splits it into two such names: use ',' there).
   catch_discover_tests(${name}
     TEST_PREFIX "${name}: "
+    EXTRA_ARGS --warn NoTests
     PROPERTIES LABELS "${ARG_LABELS}" SKIP_RETURN_CODE 77)
 endfunction()
 

@@ -105,13 +105,13 @@ ServiceNotifier::~ServiceNotifier() {
 hal::Result<void> ServiceNotifier::send(std::string_view first, std::string_view status) {
   if (fd_ < 0) return {};
   std::size_t n = std::min(first.size(), message_.size());
-  std::memcpy(message_.data(), first.data(), n);
+  std::copy_n(first.data(), n, message_.data());
   if (!status.empty()) {
     const std::string_view prefix = first.empty() ? "STATUS=" : "\nSTATUS=";
     const std::size_t text_at = std::min(n + prefix.size(), message_.size());
     for (const std::string_view part : {prefix, status}) {
       const std::size_t take = std::min(part.size(), message_.size() - n);
-      std::memcpy(message_.data() + n, part.data(), take);
+      std::copy_n(part.data(), take, message_.data() + n);
       n += take;
     }
     // A status is one line: a newline in it would start another assignment.

@@ -88,7 +88,7 @@ TEST_CASE("service notifier: without NOTIFY_SOCKET nothing is sent and nothing f
 }
 
 TEST_CASE(
-    "service notifier: a malformed environment is named; a manager that went away is "
+    "service notifier: a malformed environment is named, a manager that went away is "
     "counted, never blocking",
     "[drivers][service]") {
   Manager manager("marvel-notify");

@@ -229,7 +229,7 @@ struct BusyRig {
 
 }  // namespace
 
-TEST_CASE("console Ctrl-C stops a running command; what was typed ahead of it does not run",
+TEST_CASE("console Ctrl-C stops a running command, what was typed ahead of it does not run",
           "[console]") {
   BusyRig rig;
   rig.typed[3] = "echo a\r\n";  // typed ahead of the abort: discarded
@@ -247,7 +247,7 @@ TEST_CASE("console Ctrl-C stops a running command; what was typed ahead of it do
   CHECK(again == "ok spun\r\n");
 }
 
-TEST_CASE("console Ctrl-T answers at once while a command runs; lines wait for it to end",
+TEST_CASE("console Ctrl-T answers at once while a command runs, lines wait for it to end",
           "[console]") {
   BusyRig rig;
   rig.typed[2] =

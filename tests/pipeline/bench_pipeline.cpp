@@ -378,7 +378,7 @@ TEST_CASE("benchmark: one 8-view 288x227 data set from images to the floor grid"
 // 8-view data set, and of the left-image edges of the 18-view robot-turning sequence, so that a
 // change meant to keep the output can be checked byte for byte; then the vertical-edge stage
 // alone, timed over many repetitions of the same 8 views' matches (thread CPU time, median).
-TEST_CASE("fingerprints of the vertical edges and the data set; vertical-edge stage time",
+TEST_CASE("fingerprints of the vertical edges and the data set, vertical-edge stage time",
           "[.hash]") {
   const Visit visit = render_room914_visit1();
   const core::StereoRig& rig = visit.rig;

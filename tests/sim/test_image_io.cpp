@@ -460,7 +460,7 @@ TEST_CASE("decode into: a size other than the caller's is size_mismatch naming b
   CHECK(truncated.error().code == decode_image_u8(cut, "cut.png").error().code);
 }
 
-TEST_CASE("read into: a file is read into the scratch and decoded; errors name the file",
+TEST_CASE("read into: a file is read into the scratch and decoded, errors name the file",
           "[imageio]") {
   marvel::test::TempDir dir("marvel-imageio-into");
   REQUIRE(!dir.path().empty());

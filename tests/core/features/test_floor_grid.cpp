@@ -175,7 +175,7 @@ TEST_CASE("floor grid: overflow of the output and the scratch is counted") {
   CHECK(small_scratch.stats.cells_dropped == 18);
 }
 
-TEST_CASE("floor grid: non-finite midpoints are ignored and counted; bad sizes are errors") {
+TEST_CASE("floor grid: non-finite midpoints are ignored and counted, bad sizes are errors") {
   std::vector<VerticalEdge> edges{edge_at(1.0, 2.0), edge_at(1.0, 2.0), edge_at(4.0, 4.0)};
   edges[1].midpoint.x_mm = std::numeric_limits<double>::quiet_NaN();
   edges[2].midpoint.y_mm = std::numeric_limits<double>::infinity();

@@ -621,7 +621,7 @@ TEST_CASE("profile matching reports not_found for an empty overlap or repeated s
   CHECK(measure_view_rotation_from_profiles(prev, cur, 20.0, p).has_value());
 }
 
-TEST_CASE("profiles: border and horizontal crossings do not vote; bad input is an error") {
+TEST_CASE("profiles: border and horizontal crossings do not vote, bad input is an error") {
   const StereoRig rig = thesis_rig();
   ViewProfile& prev = profile_storage(0);
   ViewProfile& cur = profile_storage(1);

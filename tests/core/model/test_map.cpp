@@ -22,7 +22,7 @@ std::vector<ModelId> neighbours_of(const TopologicalMap& map, ModelId id) {
 
 }  // namespace
 
-TEST_CASE("map: traversals make connections; neighbours are both directions, each once",
+TEST_CASE("map: traversals make connections, neighbours are both directions, each once",
           "[model][map]") {
   // The corridor (1) connects to Rooms 913 (2), 914 (3) and 915 (4); 914 also opens into 915.
   FixedTopologicalMap<kSmall> map;

@@ -79,7 +79,7 @@ TEST_CASE("exponential weights join two exponentials (Eq. 7.2)", "[model][update
   CHECK(model_point_weight(6, 6, e) == 1.0);
 }
 
-TEST_CASE("the initial model is the first data set with W(1; t_r), a = 0, c = 1 (B.1)",
+TEST_CASE("the initial model is the first data set with W(1, t_r), a = 0, c = 1 (B.1)",
           "[model][update]") {
   const auto m = initial({data(2.5, 0.5), data(0.5, 3.5), data(0.5, 0.5)});
   REQUIRE(m.size() == 3);

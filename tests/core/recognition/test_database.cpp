@@ -141,7 +141,7 @@ TEST_CASE("database: two passing models are ambiguous") {
   CHECK(result->contenders[1] == 3);
 }
 
-TEST_CASE("database: a near miss is ambiguous; without a margin it is a new location") {
+TEST_CASE("database: a near miss is ambiguous, without a margin it is a new location") {
   Recogniser recogniser(recognition_workspace().scratch());
   const auto data = data_in(world().rooms[1], kPose);
   REQUIRE(recogniser.set_data(data, converged()).has_value());

@@ -89,7 +89,7 @@ TEST_CASE("hough: the two walls of an L-shaped room are the top lines, at grids 
   }
 }
 
-TEST_CASE("hough: model votes are products of weights; pair distances are limited to 1.1-10") {
+TEST_CASE("hough: model votes are products of weights, pair distances are limited to 1.1-10") {
   RecognitionParams p;
   // Weights: the y wall counts half, so its pairs vote 0.25 (the corner pairs 0.5).
   auto xy = l_room(13, 9, 1.0);
@@ -267,7 +267,7 @@ TEST_CASE("feasibility: elongated sets need major axes within 45 deg") {
   CHECK(feasible_rotation(data, model, deg(0.0), p));
 }
 
-TEST_CASE("alignment: corners map onto each other; angle agreement ranks, mismatches drop") {
+TEST_CASE("alignment: corners map onto each other, angle agreement ranks, mismatches drop") {
   const Transform2 truth{3.0, -1.5, deg(35.0)};
   Corner model_corner;
   model_corner.at = {2.0, 4.0};

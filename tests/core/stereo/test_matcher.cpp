@@ -193,7 +193,7 @@ TEST_CASE("vertical and horizontal centre offsets enter the search and the dispa
   REQUIRE(s2.within_1px < s.within_1px);
 }
 
-TEST_CASE("matched edgels of one contour are consecutive; marks agree with the counters") {
+TEST_CASE("matched edgels of one contour are consecutive, marks agree with the counters") {
   const SyntheticPair pair = render_layers(288, 227, {Surface{-100, 400, 6.0, 0.0, 51}});
   Bounded<MatchedEdgel> out(edgel_storage());
   auto& ws = workspace();

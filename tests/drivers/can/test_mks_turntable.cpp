@@ -180,7 +180,7 @@ TEST_CASE("MKS: a move that never completes times out") {
   REQUIRE(table->status().state == hal::TurntableState::fault);
 }
 
-TEST_CASE("MKS: on a bus that is off, commands fail with fault; the bus restart recovers") {
+TEST_CASE("MKS: on a bus that is off, commands fail with fault, the bus restart recovers") {
   MksWorld world;
   auto table = can::MksTurntable::open(world.router, table_config()).value();
   world.medium.set_bus_off(true);
@@ -263,7 +263,7 @@ TEST_CASE("MKS: error-passive is counted and the move goes on") {
   REQUIRE(table->counters().bus_off == 1);
 }
 
-TEST_CASE("MKS: malformed replies are counted and ignored; fail statuses fault the move") {
+TEST_CASE("MKS: malformed replies are counted and ignored, fail statuses fault the move") {
   MksWorld world;
   auto table = can::MksTurntable::open(world.router, table_config()).value();
   REQUIRE(table->home().has_value());

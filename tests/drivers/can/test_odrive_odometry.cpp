@@ -174,7 +174,7 @@ TEST_CASE("Odometry: missing data is not_ready, silent axes are stale, recovery 
   REQUIRE(odo->read().has_value());
 }
 
-TEST_CASE("Odometry: RTR requests for axes without cyclic messages; heartbeat errors counted") {
+TEST_CASE("Odometry: RTR requests for axes without cyclic messages, heartbeat errors counted") {
   OdoWorld world(0);  // no cyclic encoder messages
   auto config = base_config();
   config.request_period_s = 0.01;

@@ -124,7 +124,7 @@ TEST_CASE("slcan over a pty: set-up, frames both ways, errors counted") {
   REQUIRE(bus.state() == can::CanBusState::error_passive);
 }
 
-TEST_CASE("slcan set-up refused by the adapter is a protocol error; a closed adapter is closed") {
+TEST_CASE("slcan set-up refused by the adapter is a protocol error, a closed adapter is closed") {
   {
     Pty pty;
     REQUIRE(pty.slave >= 0);

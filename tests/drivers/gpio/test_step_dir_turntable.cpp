@@ -109,7 +109,7 @@ TEST_CASE("Step timing: trapezoid, bounded rate, direction set-up respected") {
   REQUIRE(world.rig.angle_deg() == Approx(180.0));
 }
 
-TEST_CASE("Moves stay within [0, 360): 350 -> 10 goes back through 180") {
+TEST_CASE("Moves stay within 0-360 deg: 350 -> 10 goes back through 180") {
   World world;
   REQUIRE(world.table.home().has_value());
   REQUIRE(hal::wait_until_idle(world.table, world.clock, 10 * kSecond).has_value());
@@ -159,7 +159,7 @@ TEST_CASE("Homing that takes longer than home_timeout_s times out") {
   REQUIRE(world.table.counters().timeouts == 1);
 }
 
-TEST_CASE("A failing line faults the operation with io_error; stop ends a move") {
+TEST_CASE("A failing line faults the operation with io_error, stop ends a move") {
   World world;
   REQUIRE(world.table.home().has_value());
   REQUIRE(hal::wait_until_idle(world.table, world.clock, 10 * kSecond).has_value());
@@ -180,7 +180,7 @@ TEST_CASE("A failing line faults the operation with io_error; stop ends a move")
   REQUIRE(world.table.counters().line_errors == 1);
 }
 
-TEST_CASE("Step/dir config errors name the key; libgpiod reports missing chips") {
+TEST_CASE("Step/dir config errors name the key, libgpiod reports missing chips") {
   auto config = table_config();
   config.max_step_rate_hz = 0;
   REQUIRE(config.invalid_field() == "max_step_rate_hz");

@@ -279,7 +279,7 @@ TEST_CASE("buffers without monotonic timestamps are stamped at dequeue", "[v4l2]
   CHECK(camera->detailed_counters().side[1].non_monotonic == 0);
 }
 
-TEST_CASE("an HDMI input's DV timings are queried and set; the capture takes their size",
+TEST_CASE("an HDMI input's DV timings are queried and set, the capture takes their size",
           "[v4l2]") {
   Bench bench;
   bench.left.spec.dv_timings = true;

@@ -177,7 +177,7 @@ struct Released {
 
 }  // namespace
 
-TEST_CASE("pairing: nearest timestamps within half a period; the rest released", "[v4l2]") {
+TEST_CASE("pairing: nearest timestamps within half a period, the rest released", "[v4l2]") {
   constexpr std::uint64_t kPeriod = 100;
   FramePairer pairer(kPeriod / 2);
   std::vector<Released> released;

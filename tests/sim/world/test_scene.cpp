@@ -158,7 +158,7 @@ TEST_CASE("scene errors name file, line and dotted key", "[unit][world][scene]")
   }
 }
 
-TEST_CASE("visit changes persist; ephemeral objects exist in one visit", "[unit][world][scene]") {
+TEST_CASE("visit changes persist, ephemeral objects exist in one visit", "[unit][world][scene]") {
   const std::string text =
       scene_text(kDesk) +
       "[[visit.ephemeral]]\nid = \"bag\"\nkind = \"bag\"\ncenter = [15, 2]\nsize = [1, 1, 1]\n"
@@ -180,7 +180,7 @@ TEST_CASE("visit changes persist; ephemeral objects exist in one visit", "[unit]
   CHECK_FALSE(world::scene_for_visit(*scene, 4).has_value());
 }
 
-TEST_CASE("every shipped scene loads; visit poses keep 2 ft from furniture",
+TEST_CASE("every shipped scene loads, visit poses keep 2 ft from furniture",
           "[unit][world][scene]") {
   const std::map<std::string, std::size_t> min_visits = {{"room913.toml", 12},
                                                          {"room914.toml", 12},
