@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -330,30 +331,57 @@ class ServingClock final : public marvel::hal::Clock {
   std::uint64_t now_ = 1'000'000'000;
 };
 
+/// The robot's and the operator's ISO-TP ends of a CAN console (0x7E8 / 0x7E0) on one loopback
+/// bus, on a ServingClock that serves the ends in `served`.
+struct CanPair {
+  enum class Served { both, operator_only };
+  explicit CanPair(Served served, std::uint8_t operator_block_size = 0) {
+    namespace can = marvel::drivers::can;
+    can::IsoTpParams robot_params;
+    robot_params.tx_id = 0x7E8;
+    robot_params.rx_id = 0x7E0;
+    can::IsoTpParams operator_params;
+    operator_params.tx_id = 0x7E0;
+    operator_params.rx_id = 0x7E8;
+    operator_params.block_size = operator_block_size;
+    auto r = can::CanConsoleLink::open(robot_router, clock, robot_params);
+    auto o = can::CanConsoleLink::open(operator_router, clock, operator_params);
+    REQUIRE(r.has_value());
+    REQUIRE(o.has_value());
+    robot = std::move(*r);
+    op = std::move(*o);
+    clock.links = {op.get()};
+    if (served == Served::both) clock.links.push_back(robot.get());
+  }
+  /// What the robot sent the operator, read until it ends with `last` (or 1000 reads).
+  std::string answer_until(std::string_view last) {
+    std::string answer;
+    std::array<std::byte, 64> buf{};
+    for (int i = 0; i < 1000 && !answer.ends_with(last); ++i) {
+      REQUIRE(op->wait_readable(1'000'000).has_value());
+      const auto n = op->read(buf);
+      REQUIRE(n.has_value());
+      for (std::size_t k = 0; k < *n; ++k) answer += static_cast<char>(buf[k]);
+    }
+    return answer;
+  }
+  marvel::drivers::can::LoopbackBus bus;
+  marvel::drivers::can::CanRouter robot_router{*bus.endpoint()};
+  marvel::drivers::can::CanRouter operator_router{*bus.endpoint()};
+  ServingClock clock;
+  std::unique_ptr<marvel::drivers::can::CanConsoleLink> robot;
+  std::unique_ptr<marvel::drivers::can::CanConsoleLink> op;
+};
+
 }  // namespace
 
 TEST_CASE("the console over ISO-TP on a CAN bus: commands in, multi-frame replies out",
           "[console][can]") {
-  namespace can = marvel::drivers::can;
-  can::LoopbackBus bus;
-  can::CanRouter robot_router(*bus.endpoint());
-  can::CanRouter operator_router(*bus.endpoint());
-  ServingClock clock;
-  can::IsoTpParams robot_params;
-  robot_params.tx_id = 0x7E8;
-  robot_params.rx_id = 0x7E0;
-  can::IsoTpParams operator_params;
-  operator_params.tx_id = 0x7E0;
-  operator_params.rx_id = 0x7E8;
-  operator_params.block_size = 4;  // flow control after every 4 consecutive frames
-  auto robot = can::CanConsoleLink::open(robot_router, clock, robot_params);
-  auto op = can::CanConsoleLink::open(operator_router, clock, operator_params);
-  REQUIRE(robot.has_value());
-  REQUIRE(op.has_value());
-  clock.links = {robot->get(), op->get()};
-
+  CanPair can(CanPair::Served::both, 4);  // flow control after every 4 consecutive frames
+  auto& op = can.op;
+  auto& robot = can.robot;
   std::vector<std::string> seen;
-  Console console(**robot, clock,
+  Console console(*robot, can.clock,
                   {{"echo", "echo WORD...", "answer the words", 1, 3,
                     [&](std::span<const std::string_view> args, ConsoleReply& r) {
                       seen.emplace_back(args[0]);
@@ -361,61 +389,42 @@ TEST_CASE("the console over ISO-TP on a CAN bus: commands in, multi-frame replie
                     }}});
   // A command longer than a single frame, then help (a reply of many frames), then quit.
   const std::string typed = "echo a-word-longer-than-seven-bytes\r\nhelp\r\nquit\r\n";
-  REQUIRE((*op)->write(bytes_of(typed)).value() == typed.size());
-  REQUIRE((*op)->flush(1'000'000'000).value());
+  REQUIRE(op->write(bytes_of(typed)).value() == typed.size());
+  REQUIRE(op->flush(1'000'000'000).value());
   CHECK(console.serve(1'000'000, [] { return true; }) == 0);
   CHECK(console.quit_requested());
   CHECK(seen == std::vector<std::string>{"a-word-longer-than-seven-bytes"});
 
-  std::string answer;
-  std::array<std::byte, 64> buf{};
-  for (int i = 0; i < 1000 && !answer.ends_with("ok bye\r\n"); ++i) {
-    REQUIRE((*op)->wait_readable(1'000'000).has_value());
-    const auto n = (*op)->read(buf);
-    REQUIRE(n.has_value());
-    for (std::size_t k = 0; k < *n; ++k) answer += static_cast<char>(buf[k]);
-  }
+  const std::string answer = can.answer_until("ok bye\r\n");
   CHECK(answer.starts_with("ok a-word-longer-than-seven-bytes\r\n"));
   CHECK(answer.find("  echo WORD...") != std::string::npos);
   CHECK(answer.find("ok 3 commands\r\n") != std::string::npos);
   CHECK(answer.ends_with("ok bye\r\n"));
   CHECK(console.counters().bytes_dropped == 0);
-  CHECK((*robot)->counters().tx.messages >= 3);
+  CHECK(robot->counters().tx.messages >= 3);
 }
 
 TEST_CASE("the CAN console takes a multi-frame command while a command runs (flow control)",
           "[console][can]") {
-  namespace can = marvel::drivers::can;
-  can::LoopbackBus bus;
-  can::CanRouter robot_router(*bus.endpoint());
-  can::CanRouter operator_router(*bus.endpoint());
-  ServingClock clock;  // the robot's sleeps (sending replies) serve the operator's end
-  can::IsoTpParams robot_params;
-  robot_params.tx_id = 0x7E8;
-  robot_params.rx_id = 0x7E0;
-  can::IsoTpParams operator_params;
-  operator_params.tx_id = 0x7E0;
-  operator_params.rx_id = 0x7E8;
-  auto robot = can::CanConsoleLink::open(robot_router, clock, robot_params);
-  auto op = can::CanConsoleLink::open(operator_router, clock, operator_params);
-  REQUIRE(robot.has_value());
-  REQUIRE(op.has_value());
-  clock.links = {op->get()};  // the robot's end is served by the console alone
-
+  // The robot's sleeps (sending replies) serve the operator's end; the robot's own end is
+  // served by the console alone.
+  CanPair can(CanPair::Served::operator_only);
+  auto& op = can.op;
+  auto& clock = can.clock;
   std::vector<std::string> seen;
   int polls = 0;
   Console* running = nullptr;
   Console console(
-      **robot, clock,
+      *can.robot, clock,
       {{"spin", "spin", "2 s of work, polling as a visit does", 0, 0,
         [&](std::span<const std::string_view>, ConsoleReply& r) {
           for (int step = 0; step < 400; ++step) {  // 400 x 5 ms: twice N_Bs
             if (step == 2) {
               // The operator sends a command of several frames (FF, then CFs after the FC).
               const std::string typed = "echo sent-while-the-robot-was-busy\r\n\x14";
-              REQUIRE((*op)->write(bytes_of(typed)).value() == typed.size());
+              REQUIRE(op->write(bytes_of(typed)).value() == typed.size());
             }
-            REQUIRE((*op)->service().has_value());  // the operator's machine runs meanwhile
+            REQUIRE(op->service().has_value());  // the operator's machine runs meanwhile
             ++polls;
             if (!running->poll_while_busy()) return r.error("spin: aborted");
             clock.advance_ns(Console::kBusyPollNs);
@@ -429,25 +438,18 @@ TEST_CASE("the CAN console takes a multi-frame command while a command runs (flo
         }}});
   running = &console;
   const std::string start = "spin\r\n";
-  REQUIRE((*op)->write(bytes_of(start)).value() == start.size());
-  REQUIRE((*op)->flush(100'000'000).value_or(false));  // one frame: no flow control needed
+  REQUIRE(op->write(bytes_of(start)).value() == start.size());
+  REQUIRE(op->flush(100'000'000).value_or(false));  // one frame: no flow control needed
   int rounds = 0;
   CHECK(console.serve(1'000'000, [&] {
-    (void)(*op)->service();
+    (void)op->service();
     return ++rounds < 50;
   }) == 0);
   CHECK(polls == 400);
   // The robot answered the operator's first frame with flow control during the 2 s command, so
   // the operator's sender did not time out, and the command ran after it.
-  CHECK((*op)->counters().tx.n_bs_timeouts == 0);
+  CHECK(op->counters().tx.n_bs_timeouts == 0);
   CHECK(seen == std::vector<std::string>{"sent-while-the-robot-was-busy"});
-  std::string answer;
-  std::array<std::byte, 64> buf{};
-  for (int i = 0; i < 200 && !answer.ends_with("ok sent-while-the-robot-was-busy\r\n"); ++i) {
-    REQUIRE((*op)->wait_readable(1'000'000).has_value());
-    const auto n = (*op)->read(buf);
-    REQUIRE(n.has_value());
-    for (std::size_t k = 0; k < *n; ++k) answer += static_cast<char>(buf[k]);
-  }
-  CHECK(answer == "tlm progress\r\nok spun\r\nok sent-while-the-robot-was-busy\r\n");
+  CHECK(can.answer_until("ok sent-while-the-robot-was-busy\r\n") ==
+        "tlm progress\r\nok spun\r\nok sent-while-the-robot-was-busy\r\n");
 }
