@@ -393,7 +393,7 @@ constexpr std::array<Field<GpioStepDirTurntable>, 19> kGpioStepDirFields{{
 
 constexpr std::array<std::string_view, 2> kSpinDirections{"ccw", "cw"};
 
-constexpr std::array<Field<OdriveSpinTurntable>, 9> kOdriveSpinFields{{
+constexpr std::array<Field<OdriveSpinTurntable>, 11> kOdriveSpinFields{{
     {"bus", &OdriveSpinTurntable::bus, kBusRule},
     {"direction",
      &OdriveSpinTurntable::direction,
@@ -425,6 +425,16 @@ constexpr std::array<Field<OdriveSpinTurntable>, 9> kOdriveSpinFields{{
     {"command_period_s",
      &OdriveSpinTurntable::command_period_s,
      {.range = positive_up_to(1), .unit = "s", .doc = "Set_Input_Vel period while moving"}},
+    {"heartbeat_timeout_s",
+     &OdriveSpinTurntable::heartbeat_timeout_s,
+     {.range = closed(0, 60),
+      .unit = "s",
+      .doc = "a wheel without a heartbeat this long while homing or moving faults; 0: off"}},
+    {"closed_loop_grace_s",
+     &OdriveSpinTurntable::closed_loop_grace_s,
+     {.range = closed(0, 60),
+      .unit = "s",
+      .doc = "time for home()'s closed-loop request before axis_state is checked"}},
 }};
 
 constexpr Rule kSignRule{.range = closed(-1, 1), .doc = "+1 or -1"};

@@ -416,6 +416,8 @@ std::expected<std::unique_ptr<DeviceSet>, DeviceError> open_devices(
     config.move_timeout_s = spin->move_timeout_s.value_or(config.move_timeout_s);
     config.home_timeout_s = spin->home_timeout_s.value_or(config.home_timeout_s);
     config.command_period_s = spin->command_period_s.value_or(config.command_period_s);
+    config.heartbeat_timeout_s = spin->heartbeat_timeout_s.value_or(config.heartbeat_timeout_s);
+    config.closed_loop_grace_s = spin->closed_loop_grace_s.value_or(config.closed_loop_grace_s);
     if (const std::string_view bad = config.invalid_field(); !bad.empty()) {
       return failure("devices.turntable." + std::string(bad), hal::Error::invalid_argument,
                      "out of the odrive-spin driver's range");

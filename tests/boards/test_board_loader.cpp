@@ -839,6 +839,8 @@ TEST_CASE("the shipped robot and bench boards load with their devices", "[boards
     CHECK(tt.direction == "ccw");
     CHECK(tt.tolerance_deg == 0.5);
     CHECK_FALSE(tt.spin_rate_deg_per_s.has_value());  // acquisition.speed_deg_per_s
+    CHECK(tt.heartbeat_timeout_s == 0.5);  // set to the driver's defaults, documented in place
+    CHECK(tt.closed_loop_grace_s == 0.5);
     CHECK(odo.right_sign == -1);
     CHECK(std::get<V4l2Camera>(b.devices.camera).capture_width_px == 640);
   }
@@ -956,4 +958,99 @@ TEST_CASE("odrive-spin inconsistencies name the code, file, line and key", "[boa
        BoardErrorCode::invalid_value, "devices.turntable.direction", "direction ="},
   };
   check_broken_boards(cases);
+}
+
+TEST_CASE("odrive-spin heartbeat watch keys load, are optional and are range-checked", "[boards]") {
+  const auto load_spin = [](const std::vector<Edit>& more) {
+    TempDir tmp;
+    const fs::path dir =
+        write_board(tmp.path(), "spin", edited(kValidBoard, with(spin_board_edits(), more)));
+    auto board = marvel::boards::load_board(dir);
+    INFO((board ? std::string() : board.error().describe()));
+    REQUIRE(board.has_value());
+    const auto* spin = std::get_if<marvel::boards::OdriveSpinTurntable>(&board->devices.turntable);
+    REQUIRE(spin != nullptr);
+    return *spin;
+  };
+  SECTION("both keys set: the board carries their values") {
+    const auto spin = load_spin({{"move_timeout_s = 15.0",
+                                  "move_timeout_s = 15.0\nheartbeat_timeout_s = 2.0\n"
+                                  "closed_loop_grace_s = 1.5"}});
+    CHECK(spin.heartbeat_timeout_s == 2.0);
+    CHECK(spin.closed_loop_grace_s == 1.5);
+  }
+  SECTION("absent: left to the driver's defaults") {
+    const auto spin = load_spin({});
+    CHECK_FALSE(spin.heartbeat_timeout_s.has_value());
+    CHECK_FALSE(spin.closed_loop_grace_s.has_value());
+  }
+  SECTION("the range ends are allowed: 0 turns the silence check off, 60 is the longest") {
+    const auto off = load_spin({{"move_timeout_s = 15.0",
+                                 "move_timeout_s = 15.0\nheartbeat_timeout_s = 0\n"
+                                 "closed_loop_grace_s = 0.0"}});
+    CHECK(off.heartbeat_timeout_s == 0.0);
+    CHECK(off.closed_loop_grace_s == 0.0);
+    const auto longest = load_spin({{"move_timeout_s = 15.0",
+                                     "move_timeout_s = 15.0\nheartbeat_timeout_s = 60\n"
+                                     "closed_loop_grace_s = 60.0"}});
+    CHECK(longest.heartbeat_timeout_s == 60.0);
+    CHECK(longest.closed_loop_grace_s == 60.0);
+  }
+  SECTION("the key reference lists them, optional, in seconds, 0 to 60") {
+    const auto schema = marvel::boards::board_schema();
+    for (const std::string_view key : {"devices.turntable[odrive-spin].heartbeat_timeout_s",
+                                       "devices.turntable[odrive-spin].closed_loop_grace_s"}) {
+      INFO(key);
+      const auto it =
+          std::find_if(schema.begin(), schema.end(), [&](const auto& k) { return k.key == key; });
+      REQUIRE(it != schema.end());
+      CHECK_FALSE(it->required);
+      CHECK(it->type == marvel::boards::ValueType::number);
+      CHECK(it->unit == "s");
+      CHECK(it->range.contains(0.0));
+      CHECK(it->range.contains(60.0));
+      CHECK_FALSE(it->range.contains(-0.001));
+      CHECK_FALSE(it->range.contains(60.001));
+      CHECK_FALSE(it->doc.empty());
+    }
+  }
+}
+
+TEST_CASE("odrive-spin heartbeat watch keys out of range name the file, line and key", "[boards]") {
+  const auto set = [](std::string_view keys) {
+    return with(spin_board_edits(), {{"move_timeout_s = 15.0", keys}});
+  };
+  const std::vector<BrokenBoard> cases{
+      {"heartbeat_timeout_s negative", set("move_timeout_s = 15.0\nheartbeat_timeout_s = -1.0"),
+       BoardErrorCode::out_of_range, "devices.turntable.heartbeat_timeout_s",
+       "heartbeat_timeout_s"},
+      {"heartbeat_timeout_s above 60 s", set("move_timeout_s = 15.0\nheartbeat_timeout_s = 61"),
+       BoardErrorCode::out_of_range, "devices.turntable.heartbeat_timeout_s",
+       "heartbeat_timeout_s"},
+      {"closed_loop_grace_s negative", set("move_timeout_s = 15.0\nclosed_loop_grace_s = -1"),
+       BoardErrorCode::out_of_range, "devices.turntable.closed_loop_grace_s",
+       "closed_loop_grace_s"},
+      {"closed_loop_grace_s above 60 s",
+       set("move_timeout_s = 15.0\nheartbeat_timeout_s = 1.0\nclosed_loop_grace_s = 61.0"),
+       BoardErrorCode::out_of_range, "devices.turntable.closed_loop_grace_s",
+       "closed_loop_grace_s"},
+      {"heartbeat_timeout_s not a number",
+       set("move_timeout_s = 15.0\nheartbeat_timeout_s = \"0.5\""), BoardErrorCode::wrong_type,
+       "devices.turntable.heartbeat_timeout_s", "heartbeat_timeout_s"},
+  };
+  check_broken_boards(cases);
+  SECTION("the message gives the value and the range") {
+    TempDir tmp;
+    const std::string text =
+        edited(kValidBoard, set("move_timeout_s = 15.0\nheartbeat_timeout_s = 61"));
+    const fs::path dir = write_board(tmp.path(), "range", text);
+    const auto board = marvel::boards::load_board(dir);
+    REQUIRE_FALSE(board.has_value());
+    std::string expected = (dir / "board.toml").string();
+    expected += ":";
+    expected += std::to_string(line_starting_with(text, "heartbeat_timeout_s"));
+    expected +=
+        ":1: devices.turntable.heartbeat_timeout_s: out of range: 61 (must be >= 0 and <= 60)";
+    CHECK(board.error().describe() == expected);
+  }
 }

@@ -10,6 +10,7 @@
 
 #include "devices.hpp"
 #include "marvel/boards/board_loader.hpp"
+#include "marvel/drivers/can/odrive_spin_turntable.hpp"
 #include "marvel/sim/sim_clock.hpp"
 #include "synthetic_sequence.hpp"
 
@@ -169,5 +170,88 @@ TEST_CASE("open_devices opens an odrive-spin drive base on the odometry's bus", 
     REQUIRE_FALSE(set.has_value());
     INFO(set.error().describe());
     CHECK(set.error().key.starts_with("devices.turntable."));
+  }
+}
+
+TEST_CASE("open_devices gives the odrive-spin drive base the board's heartbeat watch settings",
+          "[devices]") {
+  // As above (replayed cameras, the drive base and its odometry on a loopback bus); what the
+  // factory built is read back through the driver's config().
+  test::TempDir tmp("marvel-devices-spin-watch");
+  (void)test::write_synthetic(
+      test::make_synthetic({.views = 18, .step_deg = 20.0, .width = 288, .height = 227}),
+      tmp.path() / "sequence");
+  boards::BoardConfig board = load("host-sim");
+  board.devices.sequence = boards::SequenceConfig{tmp.path() / "sequence"};
+  board.buses.push_back({"bench", boards::LoopbackBusConfig{}});
+  boards::OdriveCanOdometry odometry;
+  odometry.bus = "bench";
+  odometry.can_interface = "loopback";
+  odometry.left_node_id = 0;
+  odometry.right_node_id = 1;
+  odometry.wheel_radius_m = 0.0825;
+  odometry.wheel_base_m = 0.42;
+  board.devices.odometry = odometry;
+  boards::OdriveSpinTurntable spin;
+  spin.bus = "bench";
+  spin.can_interface = "loopback";
+  const auto built_config = [&]() -> drivers::can::OdriveSpinTurntableConfig {
+    board.devices.turntable = spin;
+    auto set = firmware::open_devices(board);
+    INFO((set ? std::string() : set.error().describe()));
+    REQUIRE(set.has_value());
+    const auto* drive_base =
+        dynamic_cast<const drivers::can::OdriveSpinTurntable*>(&(*set)->turntable());
+    REQUIRE(drive_base != nullptr);
+    return drive_base->config();
+  };
+  SECTION("both set: the driver gets the board's values") {
+    spin.heartbeat_timeout_s = 2.0;
+    spin.closed_loop_grace_s = 1.5;
+    const auto config = built_config();
+    CHECK(config.heartbeat_timeout_s == 2.0);
+    CHECK(config.closed_loop_grace_s == 1.5);
+  }
+  SECTION("0 turns the silence check off and is passed on as 0") {
+    spin.heartbeat_timeout_s = 0.0;
+    spin.closed_loop_grace_s = 0.0;
+    const auto config = built_config();
+    CHECK(config.heartbeat_timeout_s == 0.0);
+    CHECK(config.closed_loop_grace_s == 0.0);
+  }
+  SECTION("absent: the driver's defaults, 0.5 s each") {
+    const auto config = built_config();
+    CHECK(config.heartbeat_timeout_s == 0.5);
+    CHECK(config.closed_loop_grace_s == 0.5);
+  }
+  SECTION("the shipped can-robot-turning board's values reach the driver") {
+    const boards::BoardConfig turning = load("can-robot-turning");
+    const auto& shipped = std::get<boards::OdriveSpinTurntable>(turning.devices.turntable);
+    REQUIRE(shipped.heartbeat_timeout_s.has_value());
+    REQUIRE(shipped.closed_loop_grace_s.has_value());
+    spin.heartbeat_timeout_s = shipped.heartbeat_timeout_s;
+    spin.closed_loop_grace_s = shipped.closed_loop_grace_s;
+    const auto config = built_config();
+    CHECK(config.heartbeat_timeout_s == *shipped.heartbeat_timeout_s);
+    CHECK(config.closed_loop_grace_s == *shipped.closed_loop_grace_s);
+  }
+  SECTION("a value the loader did not check is refused by the driver's range, by key") {
+    // A BoardConfig built in code skips the loader's ranges; the factory's invalid_field()
+    // check still names the board key.
+    const auto refused = [&](const char* key) {
+      board.devices.turntable = spin;
+      auto set = firmware::open_devices(board);
+      REQUIRE_FALSE(set.has_value());
+      INFO(set.error().describe());
+      CHECK(set.error().key == key);
+    };
+    SECTION("heartbeat_timeout_s 61") {
+      spin.heartbeat_timeout_s = 61.0;
+      refused("devices.turntable.heartbeat_timeout_s");
+    }
+    SECTION("closed_loop_grace_s -1") {
+      spin.closed_loop_grace_s = -1.0;
+      refused("devices.turntable.closed_loop_grace_s");
+    }
   }
 }

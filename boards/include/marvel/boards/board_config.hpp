@@ -180,6 +180,10 @@ struct OdriveSpinTurntable {
   std::optional<double> move_timeout_s;       ///< A move must complete within this.
   std::optional<double> home_timeout_s;       ///< The first heading, within this.
   std::optional<double> command_period_s;     ///< Set_Input_Vel period while moving.
+  /// Heartbeat watch: a wheel silent this long while homing or moving faults; 0: not checked.
+  std::optional<double> heartbeat_timeout_s;
+  /// Time the closed-loop request of home() has to take effect before axis_state is checked.
+  std::optional<double> closed_loop_grace_s;
 };
 using TurntableConfig =
     std::variant<ReplayTurntable, MksCanTurntable, GpioStepDirTurntable, OdriveSpinTurntable>;
