@@ -42,12 +42,14 @@ struct OdriveSpinTurntableConfig {
   /// Heartbeat watch (while homing or moving): a wheel without a heartbeat for longer than
   /// this, s, [0, 60], faults (timeout); 0 turns the silence check off (axes whose cyclic
   /// heartbeat is disabled). ODrive sends one every 100 ms by default (heartbeat_rate_ms /
-  /// heartbeat_msg_rate_ms), so 0.5 s is five missed heartbeats. Not a board key yet.
+  /// heartbeat_msg_rate_ms), so 0.5 s is five missed heartbeats. Board key
+  /// devices.turntable.heartbeat_timeout_s.
   double heartbeat_timeout_s = 0.5;
   /// Time the closed-loop request (Set_Axis_State 8, sent by home()) has to take effect, s,
   /// [0, 60], counted from the first service() after home(); after it, a heartbeat received
   /// after the request whose axis_state is not closed-loop control faults (fault). Enough for
-  /// an idle axis to arm; not for a calibration sequence at start-up. Not a board key yet.
+  /// an idle axis to arm; not for a calibration sequence at start-up. Board key
+  /// devices.turntable.closed_loop_grace_s.
   double closed_loop_grace_s = 0.5;
 
   /// The board key of the first out-of-range field (base's keys included), or empty if valid.
