@@ -35,6 +35,11 @@ target_compile_definitions(test_turning_job PRIVATE
   MARVEL_EXE="$<TARGET_FILE:marvel>" MARVEL_RENDER_EXE="$<TARGET_FILE:marvel-render>")
 add_dependencies(test_turning_job marvel marvel-render)
 
+# The mission's progress check in-process over the recorded tour: visits stopped before their
+# floor grid or recognition keep nothing and are played again.
+marvel_tour_test(test_mission_abort NAME "marvel: a stopped visit keeps nothing"
+  SOURCES test_mission_abort.cpp DEPS marvel_firmware)
+
 # The operator console in-process: line assembly, dispatch, replies, congestion.
 marvel_test(test_firmware_console SOURCES test_console.cpp DEPS marvel_firmware LABELS unit)
 

@@ -374,3 +374,42 @@ TEST_CASE("guarded loop: a turntable fault's detail is kept in the failure, allo
   REQUIRE(other.failure().has_value());
   CHECK(other.failure()->describe() == "home: timeout");
 }
+
+TEST_CASE(
+    "guarded loop: a progress check stops the acquisition before a capture or a view's "
+    "processing",
+    "[guarded]") {
+  for (const firmware::VisitPhase phase :
+       {firmware::VisitPhase::capture, firmware::VisitPhase::processing}) {
+    INFO("stopped before " << firmware::to_string(phase) << " of view 2");
+    CanRobot robot;
+    firmware::Acquisition acquisition(settings(), robot.cameras.camera->image_size());
+    int processed = 0;
+    const auto on_view = [&](const firmware::AcquiredView&) { return ++processed > 0; };
+    const auto check = [&](const firmware::VisitProgress& at) {
+      return !(at.phase == phase && at.view == 2);
+    };
+    const firmware::AcquisitionDevices devices{
+        *robot.cameras.camera, *robot.turntable, robot.odometry.get(), robot.clock, nullptr, check};
+    hil::LoopAllocationGuard guard;
+    guard.install();
+    CHECK_FALSE(acquisition.run(devices, on_view));
+    guard.uninstall();
+    CHECK(guard.allocations() == 0);
+    REQUIRE(acquisition.failure().has_value());
+    const firmware::AcquisitionFailure& f = *acquisition.failure();
+    CHECK(f.error == hal::Error::cancelled);
+    CHECK(f.view == 2);
+    // Before the capture: two views acquired; before the processing: three, two processed.
+    const bool at_capture = phase == firmware::VisitPhase::capture;
+    CHECK(f.stage == (at_capture ? firmware::AcquisitionStage::capture
+                                 : firmware::AcquisitionStage::view_callback));
+    CHECK(f.where() ==
+          (at_capture ? "view 2 (90 deg): capture" : "view 2 (90 deg): view processing"));
+    CHECK(acquisition.views().size() == (at_capture ? 2U : 3U));
+    CHECK(processed == 2);
+    // Between moves the table stands on the view: nothing had to stop it.
+    CHECK(robot.turntable->status().state == hal::TurntableState::idle);
+    CHECK(robot.turntable->status().position_deg == Approx(90.0).margin(0.05));
+  }
+}
