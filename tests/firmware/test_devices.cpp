@@ -122,16 +122,17 @@ TEST_CASE("open_console opens the board's console link, or names why not", "[dev
   }
 }
 
-TEST_CASE("open_devices opens an odrive-spin drive base on the odometry's bus", "[devices]") {
-  // Replay cameras (a synthetic recording) with the drive base and its odometry on a loopback
-  // bus: the factory's odrive-spin branch, which opens after the odometry and shares its
-  // router, without a V4L2 camera on this machine.
-  test::TempDir tmp("marvel-devices-spin");
+namespace {
+
+/// host-sim with replayed cameras (an 18-view synthetic recording written under `dir`), an
+/// odrive-spin drive base and its ODrive odometry on a loopback bus "bench": the factory's
+/// odrive-spin branch without a V4L2 camera on this machine.
+boards::BoardConfig spin_board(const fs::path& dir) {
   (void)test::write_synthetic(
       test::make_synthetic({.views = 18, .step_deg = 20.0, .width = 288, .height = 227}),
-      tmp.path() / "sequence");
+      dir / "sequence");
   boards::BoardConfig board = load("host-sim");
-  board.devices.sequence = boards::SequenceConfig{tmp.path() / "sequence"};
+  board.devices.sequence = boards::SequenceConfig{dir / "sequence"};
   board.buses.push_back({"bench", boards::LoopbackBusConfig{}});
   boards::OdriveCanOdometry odometry;
   odometry.bus = "bench";
@@ -144,6 +145,17 @@ TEST_CASE("open_devices opens an odrive-spin drive base on the odometry's bus", 
   boards::OdriveSpinTurntable spin;
   spin.bus = "bench";
   spin.can_interface = "loopback";
+  board.devices.turntable = spin;
+  return board;
+}
+
+}  // namespace
+
+TEST_CASE("open_devices opens an odrive-spin drive base on the odometry's bus", "[devices]") {
+  // The factory's odrive-spin branch opens after the odometry and shares its router.
+  test::TempDir tmp("marvel-devices-spin");
+  boards::BoardConfig board = spin_board(tmp.path());
+  boards::OdriveSpinTurntable spin = std::get<boards::OdriveSpinTurntable>(board.devices.turntable);
   board.devices.turntable = spin;
   SECTION("the turntable is the drive base, described in its place") {
     auto set = firmware::open_devices(board);
@@ -175,26 +187,10 @@ TEST_CASE("open_devices opens an odrive-spin drive base on the odometry's bus", 
 
 TEST_CASE("open_devices gives the odrive-spin drive base the board's heartbeat watch settings",
           "[devices]") {
-  // As above (replayed cameras, the drive base and its odometry on a loopback bus); what the
-  // factory built is read back through the driver's config().
+  // What the factory built is read back through the driver's config().
   test::TempDir tmp("marvel-devices-spin-watch");
-  (void)test::write_synthetic(
-      test::make_synthetic({.views = 18, .step_deg = 20.0, .width = 288, .height = 227}),
-      tmp.path() / "sequence");
-  boards::BoardConfig board = load("host-sim");
-  board.devices.sequence = boards::SequenceConfig{tmp.path() / "sequence"};
-  board.buses.push_back({"bench", boards::LoopbackBusConfig{}});
-  boards::OdriveCanOdometry odometry;
-  odometry.bus = "bench";
-  odometry.can_interface = "loopback";
-  odometry.left_node_id = 0;
-  odometry.right_node_id = 1;
-  odometry.wheel_radius_m = 0.0825;
-  odometry.wheel_base_m = 0.42;
-  board.devices.odometry = odometry;
-  boards::OdriveSpinTurntable spin;
-  spin.bus = "bench";
-  spin.can_interface = "loopback";
+  boards::BoardConfig board = spin_board(tmp.path());
+  boards::OdriveSpinTurntable spin = std::get<boards::OdriveSpinTurntable>(board.devices.turntable);
   const auto built_config = [&]() -> drivers::can::OdriveSpinTurntableConfig {
     board.devices.turntable = spin;
     auto set = firmware::open_devices(board);
