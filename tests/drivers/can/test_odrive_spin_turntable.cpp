@@ -152,12 +152,11 @@ void home(SpinRig& rig) {
 /// Services the turntable every 1 ms of simulated time for at most `limit_ms` ms, until a
 /// service() fails; returns the last result.
 hal::Result<void> service_for(SpinRig& rig, int limit_ms) {
-  hal::Result<void> result;
-  for (int i = 0; i < limit_ms && result; ++i) {
+  for (int i = 0; i < limit_ms; ++i) {
     rig.world->clock.advance_ns(1'000'000);
-    result = rig.turntable->service(rig.world->clock.now_ns());
+    if (auto result = rig.turntable->service(rig.world->clock.now_ns()); !result) return result;
   }
-  return result;
+  return {};
 }
 
 /// The newest Set_Input_Vel of each axis in `sent` (NaN when the axis got none).
@@ -348,17 +347,10 @@ TEST_CASE("Spin turntable: a wheel that goes silent faults the move with zero ve
   SpinWorld& w = *rig.world;
   home(rig);
   REQUIRE(rig.turntable->move_to(90.0).has_value());
-  for (int i = 0; i < 200; ++i) {
-    w.clock.advance_ns(1'000'000);
-    REQUIRE(rig.turntable->service(w.clock.now_ns()).has_value());
-  }
+  REQUIRE(service_for(rig, 200).has_value());
   (void)w.commands();
   w.right.set_silent(true);
-  hal::Result<void> result;
-  for (int i = 0; i < 500 && result; ++i) {
-    w.clock.advance_ns(1'000'000);
-    result = rig.turntable->service(w.clock.now_ns());
-  }
+  const hal::Result<void> result = service_for(rig, 500);
   REQUIRE_FALSE(result.has_value());
   CHECK(result.error() == hal::Error::timeout);  // the odometry's stale wheel
   CHECK(rig.turntable->status().state == hal::TurntableState::fault);
@@ -436,10 +428,7 @@ TEST_CASE("Spin turntable: stop() while moving sends zero velocity at once and s
   SpinWorld& w = *rig.world;
   home(rig);
   REQUIRE(rig.turntable->move_to(180.0).has_value());
-  for (int i = 0; i < 300; ++i) {
-    w.clock.advance_ns(1'000'000);
-    REQUIRE(rig.turntable->service(w.clock.now_ns()).has_value());
-  }
+  REQUIRE(service_for(rig, 300).has_value());
   (void)w.commands();
   REQUIRE(rig.turntable->stop().has_value());
   const auto sent = w.commands();
